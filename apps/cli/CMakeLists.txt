@@ -1,0 +1,1 @@
+add_executable(cloudcurves_cli main.cpp)

@@ -1,0 +1,8 @@
+find_package(benchmark REQUIRED)
+file(GLOB CLOUDCURVES_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(source ${CLOUDCURVES_BENCH_SOURCES})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(${name} PRIVATE cloudcurves benchmark::benchmark cloudcurves_warnings)
+endforeach()

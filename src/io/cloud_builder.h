@@ -1,0 +1,52 @@
+#pragma once
+// Internal: collects records from any reader into a Cloud, so that every format handles
+// NaN/Inf points, the global shift and optional arrays the same way.
+#include <cloudcurves/core/cloud.h>
+#include <cloudcurves/io/cloud_io.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace cloudcurves::io_detail {
+
+// What one column of a record means.
+enum class Role { x, y, z, nx, ny, nz, red, green, blue, field, ignore };
+
+struct Column {
+  Role role = Role::ignore;
+  std::string name;          // field name for Role::field
+  double colour_scale = 1;   // multiplies red/green/blue (255 for float colours in [0, 1])
+};
+
+class CloudBuilder {
+ public:
+  // `columns` must contain x, y and z exactly once. Throws Error naming `source` otherwise.
+  CloudBuilder(std::vector<Column> columns, std::string source, const ReadOptions& options);
+
+  void reserve(std::size_t points);
+  // One record, values in column order. `where` names the record for --strict messages
+  // (e.g. "line 12" or "byte 4096"). Non-finite positions are dropped and counted.
+  void add(const double* values, const char* where_kind, std::size_t where);
+
+  std::size_t columns() const { return columns_.size(); }
+  std::size_t points() const { return cloud_.points.size(); }
+  std::size_t dropped() const { return dropped_; }
+
+  // Moves the cloud out; normals that are all zero are dropped, others are normalised.
+  Cloud finish(ReadReport& report);
+
+ private:
+  std::vector<Column> columns_;
+  std::string source_;
+  bool strict_;
+  int ix_ = -1, iy_ = -1, iz_ = -1;
+  int inormal_[3] = {-1, -1, -1};
+  int icolour_[3] = {-1, -1, -1};
+  std::vector<int> field_columns_;
+  bool origin_set_ = false;
+  std::size_t dropped_ = 0;
+  Cloud cloud_;
+};
+
+}  // namespace cloudcurves::io_detail

@@ -1,0 +1,126 @@
+#include <cloudcurves/io/cloud_io.h>
+
+#include <cloudcurves/core/error.h>
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+
+#include "atomic_file.h"
+#include "readers.h"
+
+namespace cloudcurves {
+
+namespace {
+
+std::string lower_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+bool is_csv(const std::string& path) { return lower_extension(path) == ".csv"; }
+
+// The cloud with its points back in source order, or the cloud itself when already so.
+const Cloud& in_source_order(const Cloud& cloud, Cloud& scratch) {
+  if (cloud.input_order.empty()) return cloud;
+  const std::size_t n = cloud.size();
+  scratch.origin = cloud.origin;
+  scratch.points.resize(n);
+  if (cloud.has_normals()) scratch.normals.resize(n);
+  if (cloud.has_colours()) scratch.colours.resize(n);
+  scratch.fields.clear();
+  for (const auto& f : cloud.fields) scratch.fields.push_back({f.name, std::vector<float>(n)});
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t j = cloud.input_order[i];
+    scratch.points[j] = cloud.points[i];
+    if (cloud.has_normals()) scratch.normals[j] = cloud.normals[i];
+    if (cloud.has_colours()) scratch.colours[j] = cloud.colours[i];
+    for (std::size_t f = 0; f < cloud.fields.size(); ++f) scratch.fields[f].values[j] = cloud.fields[f].values[i];
+  }
+  return scratch;
+}
+
+void write_format(std::ostream& out, CloudFormat format, const Cloud& cloud, const WriteOptions& options,
+                  char separator) {
+  switch (format) {
+    case CloudFormat::ply: io_detail::write_ply(out, cloud, options); break;
+    case CloudFormat::xyz: io_detail::write_xyz(out, cloud, options, separator); break;
+    case CloudFormat::off: io_detail::write_off(out, cloud, options); break;
+    case CloudFormat::obj: io_detail::write_obj(out, cloud, options); break;
+    case CloudFormat::pcd: io_detail::write_pcd(out, cloud, options); break;
+  }
+}
+
+}  // namespace
+
+CloudFormat format_for_path(const std::string& path) {
+  const std::string ext = lower_extension(path);
+  if (ext == ".ply") return CloudFormat::ply;
+  if (ext == ".xyz" || ext == ".txt" || ext == ".pts" || ext == ".asc" || ext == ".csv") return CloudFormat::xyz;
+  if (ext == ".off") return CloudFormat::off;
+  if (ext == ".obj") return CloudFormat::obj;
+  if (ext == ".pcd") return CloudFormat::pcd;
+  throw Error(path + ": unknown point cloud extension '" + ext +
+              "' (expected .ply .xyz .txt .pts .asc .csv .off .obj .pcd)");
+}
+
+const char* format_name(CloudFormat format) {
+  switch (format) {
+    case CloudFormat::ply: return "PLY";
+    case CloudFormat::xyz: return "XYZ";
+    case CloudFormat::off: return "OFF";
+    case CloudFormat::obj: return "OBJ";
+    case CloudFormat::pcd: return "PCD";
+  }
+  return "?";
+}
+
+ReadResult read_cloud(std::istream& in, CloudFormat format, const std::string& name, const ReadOptions& options) {
+  ReadResult result;
+  switch (format) {
+    case CloudFormat::ply: result = io_detail::read_ply(in, name, options); break;
+    case CloudFormat::xyz: result = io_detail::read_xyz(in, name, options); break;
+    case CloudFormat::off: result = io_detail::read_off(in, name, options); break;
+    case CloudFormat::obj: result = io_detail::read_obj(in, name, options); break;
+    case CloudFormat::pcd: result = io_detail::read_pcd(in, name, options); break;
+  }
+  result.report.format = format;
+  if (result.cloud.empty()) throw Error(name + ": the file holds no points");
+  return result;
+}
+
+ReadResult read_cloud(const std::string& path, const ReadOptions& options) {
+  const CloudFormat format = format_for_path(path);
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Error(path + ": no such file");
+  if (std::filesystem::is_directory(path, ec)) throw Error(path + ": is a folder, not a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open for reading");
+  ReadResult result = read_cloud(in, format, path, options);
+  result.report.bytes = static_cast<std::size_t>(std::filesystem::file_size(path, ec));
+  return result;
+}
+
+void write_cloud(std::ostream& out, CloudFormat format, const Cloud& cloud, const WriteOptions& options) {
+  cloud.validate();
+  Cloud scratch;
+  write_format(out, format, in_source_order(cloud, scratch), options, ' ');
+  if (!out) throw Error("write_cloud: write failed");
+}
+
+void write_cloud(const std::string& path, const Cloud& cloud, const WriteOptions& options) {
+  const CloudFormat format = format_for_path(path);
+  cloud.validate();
+  if (cloud.empty()) throw Error(path + ": refusing to write an empty cloud");
+  if (options.precision < 1 || options.precision > 17)
+    throw Error("write_cloud: precision=" + std::to_string(options.precision) + " is outside 1..17");
+  Cloud scratch;
+  const Cloud& ordered = in_source_order(cloud, scratch);
+  io_detail::AtomicFile file(path);
+  write_format(file.stream(), format, ordered, options, is_csv(path) ? ',' : ' ');
+  file.commit();
+}
+
+}  // namespace cloudcurves

@@ -1,0 +1,10 @@
+find_package(GTest REQUIRED)
+file(GLOB CLOUDCURVES_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(cloudcurves_tests ${CLOUDCURVES_TEST_SOURCES})
+target_include_directories(cloudcurves_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(cloudcurves_tests PRIVATE cloudcurves GTest::gtest_main cloudcurves_warnings)
+target_compile_definitions(cloudcurves_tests PRIVATE
+  CLOUDCURVES_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  CLOUDCURVES_CLI="$<$<TARGET_EXISTS:cloudcurves_cli>:$<TARGET_FILE:cloudcurves_cli>>")
+include(GoogleTest)
+gtest_discover_tests(cloudcurves_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
