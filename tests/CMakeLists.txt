@@ -8,3 +8,6 @@ target_compile_definitions(cloudcurves_tests PRIVATE
   CLOUDCURVES_CLI="$<$<TARGET_EXISTS:cloudcurves_cli>:$<TARGET_FILE:cloudcurves_cli>>")
 include(GoogleTest)
 gtest_discover_tests(cloudcurves_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+if(TARGET cloudcurves_cli)
+  add_dependencies(cloudcurves_tests cloudcurves_cli)
+endif()

@@ -1,1 +1,7 @@
-add_executable(cloudcurves_cli main.cpp)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+file(GLOB CLOUDCURVES_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(cloudcurves_cli ${CLOUDCURVES_CLI_SOURCES})
+set_target_properties(cloudcurves_cli PROPERTIES OUTPUT_NAME cloudcurves RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+target_link_libraries(cloudcurves_cli PRIVATE cloudcurves CLI11::CLI11 nlohmann_json::nlohmann_json cloudcurves_warnings)
+install(TARGETS cloudcurves_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -21,7 +21,7 @@ struct Neighbour {
 };
 
 struct KdTreeOptions {
-  int leaf_size = 16;  // points per leaf; 10-32 all perform within a few percent
+  int leaf_size = 32;  // points per leaf: 16-32 query equally fast, 32 halves the node memory
 };
 
 class KdTree {

@@ -1,0 +1,68 @@
+// `cloudcurves sample SHAPE -o OUT`: the built-in sample clouds (deterministic by seed), so the
+// demo and tests need no download.
+#include <cloudcurves/core/error.h>
+#include <cloudcurves/sample/samples.h>
+
+#include <cstdio>
+#include <map>
+
+#include "cli_common.h"
+
+namespace cloudcurves::cli {
+
+namespace {
+
+struct SampleCommandOptions {
+  std::string shape;
+  std::string out;
+  std::size_t points = 200000;
+  std::uint64_t seed = 1;
+  double noise = 0;
+  bool normals = false;
+  bool ascii = false;
+};
+
+Cloud make_sample(const SampleCommandOptions& o) {
+  sample::SampleOptions s;
+  s.points = o.points;
+  s.seed = o.seed;
+  s.noise = o.noise;
+  s.normals = o.normals;
+  if (o.shape == "patch") return sample::sample_bspline_patch(s);
+  if (o.shape == "last") return sample::sample_shoe_last(s);
+  if (o.shape == "stone") return sample::sample_stone_tool(sample::make_stone_tool(o.seed), s);
+  throw Error("sample: unknown shape '" + o.shape + "'");
+}
+
+int run_sample(const SampleCommandOptions& o, const GlobalOptions& global) {
+  format_for_path(o.out);  // refuse a bad extension before the work
+  const Cloud cloud = make_sample(o);
+  WriteOptions w;
+  w.ascii = o.ascii;
+  write_cloud(o.out, cloud, w);
+  if (!global.quiet) std::fprintf(stderr, "wrote %zu points (%s) to %s\n", cloud.size(), o.shape.c_str(), o.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+Command add_sample_command(CLI::App& app, const GlobalOptions& global) {
+  auto options = std::make_shared<SampleCommandOptions>();
+  CLI::App* sub = app.add_subcommand("sample", "Write a built-in sample cloud (units: mm)");
+  sub->add_option("SHAPE", options->shape,
+                  "patch: the Azariadis-Sapidis B-spline test surface (246 x 38 x 102); "
+                  "last: a shoe-last-like closed surface; stone: a synthetic knapped stone tool")
+      ->required()
+      ->check(CLI::IsMember({"patch", "last", "stone"}));
+  sub->add_option("-o,--output", options->out, "Output cloud (any supported extension)")->required();
+  sub->add_option("-n,--points", options->points, "Number of points")->check(CLI::Range(std::size_t{1}, std::size_t{100000000}))->capture_default_str();
+  sub->add_option("--seed", options->seed, "Random seed")->capture_default_str();
+  sub->add_option("--noise", options->noise, "Move each point along the normal by noise * U[-1, 1] (mm)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_flag("--with-normals", options->normals, "Store the exact surface normals");
+  sub->add_flag("--ascii", options->ascii, "PLY/PCD: write ascii instead of binary");
+  return {sub, [options, &global] { return run_sample(*options, global); }};
+}
+
+}  // namespace cloudcurves::cli

@@ -1,0 +1,137 @@
+// The command-line program end to end: exit codes, output, no partial files.
+#include <cloudcurves/io/cloud_io.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  int code = -1;
+  std::string out;  // stdout and stderr together
+};
+
+Run run_cli(const std::string& args) {
+  const std::string command = std::string(CLOUDCURVES_CLI) + " " + args + " 2>&1";
+  Run r;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 4096> buf{};
+  std::size_t got;
+  while ((got = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), got);
+  const int status = pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("cloudcurves_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  void write_text(const std::string& name, const std::string& text) const { std::ofstream(path(name)) << text; }
+  std::size_t files_in_dir() const { return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir_), {})); }
+  fs::path dir_;
+};
+
+}  // namespace
+
+TEST_F(Cli, HelpExitsZeroForEveryCommand) {
+  for (const char* cmd : {"--help", "info --help", "convert --help", "sample --help"}) {
+    const Run r = run_cli(cmd);
+    EXPECT_EQ(r.code, 0) << cmd << "\n" << r.out;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << cmd;
+  }
+}
+
+TEST_F(Cli, UsageErrorsExitTwo) {
+  EXPECT_EQ(run_cli("").code, 2);
+  EXPECT_EQ(run_cli("frobnicate").code, 2);
+  EXPECT_EQ(run_cli("info").code, 2);
+  EXPECT_EQ(run_cli("info a.ply --threads -3").code, 2);
+}
+
+TEST_F(Cli, InfoReportsPlainPointCountAndJson) {
+  write_text("c.xyz", "0 0 0\n1 0 0\n0 2 0\n0 0 3\n");
+  const Run r = run_cli("info " + path("c.xyz"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("points: 4\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bbox max: 1 2 3"), std::string::npos) << r.out;
+  const Run j = run_cli("info --json " + path("c.xyz"));
+  ASSERT_EQ(j.code, 0) << j.out;
+  const auto json = nlohmann::json::parse(j.out);
+  EXPECT_EQ(json["points"], 4);
+  EXPECT_EQ(json["extent"][2], 3.0);
+  // Nearest-neighbour distances: 1, 1, 2, 3 -> mean 1.75.
+  EXPECT_DOUBLE_EQ(json["spacing"].get<double>(), 1.75);
+}
+
+TEST_F(Cli, BadInputExitsTwoWithMessageNamingTheFile) {
+  Run r = run_cli("info " + path("missing.ply"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("missing.ply"), std::string::npos) << r.out;
+  write_text("bad.xyz", "0 0 0\n1 zz 0\n");
+  r = run_cli("info " + path("bad.xyz"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("bad.xyz"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("line 2"), std::string::npos) << r.out;
+  r = run_cli("info " + path("cloud.las"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("unknown"), std::string::npos) << r.out;
+}
+
+TEST_F(Cli, ConvertRoundTripsAndRestoresSourceOrder) {
+  write_text("c.xyz", "x y z intensity\n5 5 5 1\n0 0 0 2\n9 1 3 3\n1 1 1 4\n");
+  ASSERT_EQ(run_cli("convert " + path("c.xyz") + " " + path("c.ply")).code, 0);
+  ASSERT_EQ(run_cli("convert " + path("c.ply") + " " + path("back.csv")).code, 0);
+  const auto back = cloudcurves::read_cloud(path("back.csv"));
+  ASSERT_EQ(back.cloud.size(), 4u);
+  EXPECT_EQ(back.cloud.points[0], cloudcurves::Vec3f(5, 5, 5));
+  EXPECT_EQ(back.cloud.points[2], cloudcurves::Vec3f(9, 1, 3));
+  ASSERT_NE(back.cloud.field("intensity"), nullptr);
+  EXPECT_EQ(back.cloud.field("intensity")->values[3], 4.f);
+}
+
+TEST_F(Cli, FailedConvertLeavesNoOutput) {
+  write_text("bad.xyz", "0 0 0\n1 1\n");
+  const std::size_t before = files_in_dir();
+  EXPECT_EQ(run_cli("convert " + path("bad.xyz") + " " + path("out.ply")).code, 2);
+  EXPECT_FALSE(fs::exists(path("out.ply")));
+  EXPECT_EQ(files_in_dir(), before);
+  EXPECT_EQ(run_cli("convert " + path("bad.xyz") + " " + path("out.las")).code, 2);
+}
+
+TEST_F(Cli, NanPointsAreDroppedWithOneWarningOrRefusedUnderStrict) {
+  write_text("n.xyz", "0 0 0\nnan 0 0\n1 1 1\n2 2 inf\n");
+  Run r = run_cli("info " + path("n.xyz"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("points: 2\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("dropped 2"), std::string::npos) << r.out;
+  r = run_cli("info --strict " + path("n.xyz"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("line 2"), std::string::npos) << r.out;
+}
+
+TEST_F(Cli, SampleWritesTheRequestedNumberOfPoints) {
+  for (const char* shape : {"patch", "last", "stone"}) {
+    const std::string out = path(std::string(shape) + ".ply");
+    const Run r = run_cli(std::string("sample ") + shape + " -n 5000 -o " + out);
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_EQ(cloudcurves::read_cloud(out).cloud.size(), 5000u) << shape;
+  }
+  EXPECT_EQ(run_cli("sample cube -o " + path("x.ply")).code, 2);
+  EXPECT_EQ(run_cli("sample patch -n 0 -o " + path("x.ply")).code, 2);
+}
