@@ -14,14 +14,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
+struct CliRun {
   int code = -1;
   std::string out;  // stdout and stderr together
 };
 
-Run run_cli(const std::string& args) {
+CliRun run_cli(const std::string& args) {
   const std::string command = std::string(CLOUDCURVES_CLI) + " " + args + " 2>&1";
-  Run r;
+  CliRun r;
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return r;
   std::array<char, 4096> buf{};
@@ -51,7 +51,7 @@ class Cli : public ::testing::Test {
 
 TEST_F(Cli, HelpExitsZeroForEveryCommand) {
   for (const char* cmd : {"--help", "info --help", "convert --help", "sample --help"}) {
-    const Run r = run_cli(cmd);
+    const CliRun r = run_cli(cmd);
     EXPECT_EQ(r.code, 0) << cmd << "\n" << r.out;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << cmd;
   }
@@ -66,11 +66,11 @@ TEST_F(Cli, UsageErrorsExitTwo) {
 
 TEST_F(Cli, InfoReportsPlainPointCountAndJson) {
   write_text("c.xyz", "0 0 0\n1 0 0\n0 2 0\n0 0 3\n");
-  const Run r = run_cli("info " + path("c.xyz"));
+  const CliRun r = run_cli("info " + path("c.xyz"));
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("points: 4\n"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("bbox max: 1 2 3"), std::string::npos) << r.out;
-  const Run j = run_cli("info --json " + path("c.xyz"));
+  const CliRun j = run_cli("info --json " + path("c.xyz"));
   ASSERT_EQ(j.code, 0) << j.out;
   const auto json = nlohmann::json::parse(j.out);
   EXPECT_EQ(json["points"], 4);
@@ -80,7 +80,7 @@ TEST_F(Cli, InfoReportsPlainPointCountAndJson) {
 }
 
 TEST_F(Cli, BadInputExitsTwoWithMessageNamingTheFile) {
-  Run r = run_cli("info " + path("missing.ply"));
+  CliRun r = run_cli("info " + path("missing.ply"));
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.out.find("missing.ply"), std::string::npos) << r.out;
   write_text("bad.xyz", "0 0 0\n1 zz 0\n");
@@ -116,7 +116,7 @@ TEST_F(Cli, FailedConvertLeavesNoOutput) {
 
 TEST_F(Cli, NanPointsAreDroppedWithOneWarningOrRefusedUnderStrict) {
   write_text("n.xyz", "0 0 0\nnan 0 0\n1 1 1\n2 2 inf\n");
-  Run r = run_cli("info " + path("n.xyz"));
+  CliRun r = run_cli("info " + path("n.xyz"));
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("points: 2\n"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("dropped 2"), std::string::npos) << r.out;
@@ -128,7 +128,7 @@ TEST_F(Cli, NanPointsAreDroppedWithOneWarningOrRefusedUnderStrict) {
 TEST_F(Cli, SampleWritesTheRequestedNumberOfPoints) {
   for (const char* shape : {"patch", "last", "stone"}) {
     const std::string out = path(std::string(shape) + ".ply");
-    const Run r = run_cli(std::string("sample ") + shape + " -n 5000 -o " + out);
+    const CliRun r = run_cli(std::string("sample ") + shape + " -n 5000 -o " + out);
     ASSERT_EQ(r.code, 0) << r.out;
     EXPECT_EQ(cloudcurves::read_cloud(out).cloud.size(), 5000u) << shape;
   }

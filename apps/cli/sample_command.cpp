@@ -1,7 +1,10 @@
 // `cloudcurves sample SHAPE -o OUT`: the built-in sample clouds (deterministic by seed), so the
 // demo and tests need no download.
 #include <cloudcurves/core/error.h>
+#if __has_include(<cloudcurves/sample/samples.h>)
 #include <cloudcurves/sample/samples.h>
+#define CLOUDCURVES_HAVE_SAMPLES 1
+#endif
 
 #include <cstdio>
 #include <map>
@@ -23,6 +26,10 @@ struct SampleCommandOptions {
 };
 
 Cloud make_sample(const SampleCommandOptions& o) {
+#ifndef CLOUDCURVES_HAVE_SAMPLES
+  (void)o;
+  throw Error("sample: generators not built");
+#else
   sample::SampleOptions s;
   s.points = o.points;
   s.seed = o.seed;
@@ -32,6 +39,7 @@ Cloud make_sample(const SampleCommandOptions& o) {
   if (o.shape == "last") return sample::sample_shoe_last(s);
   if (o.shape == "stone") return sample::sample_stone_tool(sample::make_stone_tool(o.seed), s);
   throw Error("sample: unknown shape '" + o.shape + "'");
+#endif
 }
 
 int run_sample(const SampleCommandOptions& o, const GlobalOptions& global) {
