@@ -1,10 +1,9 @@
 // `cloudcurves sample SHAPE -o OUT`: the built-in sample clouds (deterministic by seed), so the
 // demo and tests need no download.
 #include <cloudcurves/core/error.h>
-#if __has_include(<cloudcurves/sample/samples.h>)
-#include <cloudcurves/sample/samples.h>
-#define CLOUDCURVES_HAVE_SAMPLES 1
-#endif
+#include <cloudcurves/sample/bspline_patch.h>
+#include <cloudcurves/sample/shoe_last.h>
+#include <cloudcurves/sample/stone_tool.h>
 
 #include <cstdio>
 #include <map>
@@ -26,10 +25,6 @@ struct SampleCommandOptions {
 };
 
 Cloud make_sample(const SampleCommandOptions& o) {
-#ifndef CLOUDCURVES_HAVE_SAMPLES
-  (void)o;
-  throw Error("sample: generators not built");
-#else
   sample::SampleOptions s;
   s.points = o.points;
   s.seed = o.seed;
@@ -39,7 +34,6 @@ Cloud make_sample(const SampleCommandOptions& o) {
   if (o.shape == "last") return sample::sample_shoe_last(s);
   if (o.shape == "stone") return sample::sample_stone_tool(sample::make_stone_tool(o.seed), s);
   throw Error("sample: unknown shape '" + o.shape + "'");
-#endif
 }
 
 int run_sample(const SampleCommandOptions& o, const GlobalOptions& global) {
