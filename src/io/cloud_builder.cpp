@@ -3,6 +3,11 @@
 #include <cloudcurves/core/error.h>
 
 #include <algorithm>
+#include <cstdint>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 namespace cloudcurves::io_detail {
 
@@ -10,6 +15,24 @@ namespace {
 // Coordinates beyond this magnitude get a global shift, as float32 would lose millimetres.
 constexpr double kShiftThreshold = 1.0e4;
 constexpr double kShiftStep = 1000.0;
+
+// Readers fill these arrays once, front to back. Faulting them in 4 KiB pages can cost more than
+// parsing (10M points on a VM: ~350 ms of page faults against ~40 ms of decoding), so on Linux
+// ask for transparent huge pages. Only advice: nothing changes where it is not honoured.
+template <typename T>
+void advise_huge_pages(std::vector<T>& v) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  const std::size_t bytes = v.capacity() * sizeof(T);
+  if (bytes < 2 * kHuge) return;
+  const auto begin = reinterpret_cast<std::uintptr_t>(v.data());
+  const std::uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1);
+  const std::uintptr_t last = (begin + bytes) & ~(kHuge - 1);
+  if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+#else
+  (void)v;
+#endif
+}
 
 std::uint8_t to_byte(double v) {
   if (!(v > 0)) return 0;
@@ -68,6 +91,10 @@ void CloudBuilder::reserve(std::size_t points) {
   if (inormal_[0] >= 0) cloud_.normals.reserve(points);
   if (icolour_[0] >= 0) cloud_.colours.reserve(points);
   for (auto& f : cloud_.fields) f.values.reserve(points);
+  advise_huge_pages(cloud_.points);
+  advise_huge_pages(cloud_.normals);
+  advise_huge_pages(cloud_.colours);
+  for (auto& f : cloud_.fields) advise_huge_pages(f.values);
 }
 
 void CloudBuilder::add(const double* v, const char* where_kind, std::size_t where) {
@@ -85,11 +112,19 @@ void CloudBuilder::add(const double* v, const char* where_kind, std::size_t wher
     if (p.cwiseAbs().maxCoeff() > kShiftThreshold)
       cloud_.origin = (p / kShiftStep).array().round().matrix() * kShiftStep;
   }
+  // A finite coordinate far from the origin (1e300 after 1.0) overflows float: no point either.
+  const Vec3f local(static_cast<float>(x - cloud_.origin.x()), static_cast<float>(y - cloud_.origin.y()),
+                    static_cast<float>(z - cloud_.origin.z()));
+  if (!local.allFinite()) {
+    if (strict_)
+      throw Error(source_ + ": " + where_kind + " " + std::to_string(where) +
+                  ": coordinate beyond float range from the cloud's origin (--strict refuses such points)");
+    ++dropped_;
+    return;
+  }
   if (cloud_.points.size() >= std::numeric_limits<std::uint32_t>::max())
     throw Error(source_ + ": more than 4294967295 points are not supported");
-  cloud_.points.emplace_back(static_cast<float>(x - cloud_.origin.x()),
-                             static_cast<float>(y - cloud_.origin.y()),
-                             static_cast<float>(z - cloud_.origin.z()));
+  cloud_.points.push_back(local);
   if (inormal_[0] >= 0) {
     Vec3f n(static_cast<float>(v[inormal_[0]]), static_cast<float>(v[inormal_[1]]),
             static_cast<float>(v[inormal_[2]]));
@@ -103,6 +138,64 @@ void CloudBuilder::add(const double* v, const char* where_kind, std::size_t wher
   }
   for (std::size_t f = 0; f < field_columns_.size(); ++f)
     cloud_.fields[f].values.push_back(static_cast<float>(v[field_columns_[f]]));
+}
+
+void CloudBuilder::add_many(const double* v, std::size_t records, const char* where_kind, std::size_t first_where,
+                            std::size_t where_step) {
+  const std::size_t stride = columns_.size();
+  std::size_t r = 0;
+  // Until the first finite point has set the origin, and near the point limit, one at a time.
+  for (; r < records && !origin_set_; ++r) add(v + r * stride, where_kind, first_where + r * where_step);
+  const std::size_t base = cloud_.points.size();
+  if (base + (records - r) >= std::numeric_limits<std::uint32_t>::max()) {
+    for (; r < records; ++r) add(v + r * stride, where_kind, first_where + r * where_step);
+    return;
+  }
+  const bool normals = inormal_[0] >= 0, colours = icolour_[0] >= 0;
+  auto resize_all = [&](std::size_t n) {
+    cloud_.points.resize(n);
+    if (normals) cloud_.normals.resize(n);
+    if (colours) cloud_.colours.resize(n);
+    for (auto& f : cloud_.fields) f.values.resize(n);
+  };
+  resize_all(base + (records - r));
+  // Locals, so the stores below cannot make the compiler reload members on every point.
+  const Vec3d o = cloud_.origin;
+  const int ix = ix_, iy = iy_, iz = iz_;
+  const int in0 = inormal_[0], in1 = inormal_[1], in2 = inormal_[2];
+  const int ic0 = icolour_[0], ic1 = icolour_[1], ic2 = icolour_[2];
+  const double cs0 = colours ? columns_[ic0].colour_scale : 1, cs1 = colours ? columns_[ic1].colour_scale : 1,
+               cs2 = colours ? columns_[ic2].colour_scale : 1;
+  Vec3f* const points = cloud_.points.data();
+  Vec3f* const normal = normals ? cloud_.normals.data() : nullptr;
+  Rgb8* const colour = colours ? cloud_.colours.data() : nullptr;
+  const std::size_t nfields = field_columns_.size();
+  std::size_t k = base;
+  for (; r < records; ++r) {
+    const double* row = v + r * stride;
+    const double x = row[ix], y = row[iy], z = row[iz];
+    const Vec3f local(static_cast<float>(x - o.x()), static_cast<float>(y - o.y()), static_cast<float>(z - o.z()));
+    // NaN/Inf input, or finite but beyond float range from the origin: as add() does.
+    if (!local.allFinite()) {
+      if (strict_) {
+        resize_all(k);
+        add(row, where_kind, first_where + r * where_step);  // throws the --strict message
+      }
+      ++dropped_;
+      continue;
+    }
+    points[k] = local;
+    if (normal) {
+      Vec3f n(static_cast<float>(row[in0]), static_cast<float>(row[in1]), static_cast<float>(row[in2]));
+      if (!n.allFinite()) n.setZero();
+      normal[k] = n;
+    }
+    if (colour) colour[k] = {to_byte(row[ic0] * cs0), to_byte(row[ic1] * cs1), to_byte(row[ic2] * cs2)};
+    for (std::size_t f = 0; f < nfields; ++f)
+      cloud_.fields[f].values[k] = static_cast<float>(row[field_columns_[f]]);
+    ++k;
+  }
+  resize_all(k);
 }
 
 Cloud CloudBuilder::finish(ReadReport& report) {

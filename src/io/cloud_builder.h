@@ -28,6 +28,11 @@ class CloudBuilder {
   // One record, values in column order. `where` names the record for --strict messages
   // (e.g. "line 12" or "byte 4096"). Non-finite positions are dropped and counted.
   void add(const double* values, const char* where_kind, std::size_t where);
+  // `records` records of columns() values each, one after the other: the same as add() on each,
+  // record i named `first_where + i * where_step`, with the per-point checks hoisted out (the
+  // binary readers' fast path).
+  void add_many(const double* values, std::size_t records, const char* where_kind, std::size_t first_where,
+                std::size_t where_step);
 
   std::size_t columns() const { return columns_.size(); }
   std::size_t points() const { return cloud_.points.size(); }
