@@ -14,6 +14,7 @@ option(CLOUDCURVES_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nanoflann REQUIRED)
 find_package(OpenMP REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 find_package(liblzf REQUIRED)  # PCD binary_compressed (BSD licence)
 
 include(GNUInstallDirs)
@@ -36,7 +37,7 @@ target_include_directories(cloudcurves
   PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(cloudcurves
   PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
-  PRIVATE nanoflann::nanoflann liblzf::liblzf $<BUILD_INTERFACE:cloudcurves_warnings>)
+  PRIVATE nanoflann::nanoflann liblzf::liblzf nlohmann_json::nlohmann_json $<BUILD_INTERFACE:cloudcurves_warnings>)
 set_target_properties(cloudcurves PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(CLOUDCURVES_BUILD_FUZZ)
   target_compile_options(cloudcurves PRIVATE -fsanitize=fuzzer-no-link,address,undefined)

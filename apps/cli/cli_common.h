@@ -51,5 +51,7 @@ void warn(const GlobalOptions& global, const std::string& message);
 Command add_info_command(CLI::App& app, const GlobalOptions& global);
 Command add_convert_command(CLI::App& app, const GlobalOptions& global);
 Command add_sample_command(CLI::App& app, const GlobalOptions& global);
+Command add_project_command(CLI::App& app, const GlobalOptions& global);
+Command add_draw_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace cloudcurves::cli

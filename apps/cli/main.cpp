@@ -19,7 +19,8 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", global.quiet, "No progress bar and no warnings on stderr");
 
   const std::vector<Command> commands = {add_info_command(app, global), add_convert_command(app, global),
-                                         add_sample_command(app, global)};
+                                         add_sample_command(app, global), add_project_command(app, global),
+                                         add_draw_command(app, global)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

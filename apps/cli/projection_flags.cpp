@@ -1,0 +1,59 @@
+#include "projection_flags.h"
+
+#include <cloudcurves/core/error.h>
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+
+#include "io/atomic_file.h"
+
+namespace cloudcurves::cli {
+
+void ProjectionFlags::add_to(CLI::App& app) {
+  app.add_option("--method", method, "paper: SPEC A.3 exactly; robust: scale-aware weights + local surface fit")
+      ->check(CLI::IsMember({"paper", "robust"}))
+      ->capture_default_str();
+  app.add_option("--eps", eps, "Stop when a step is shorter than this (cloud units)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--h", h, "paper: length scale of the weights (cloud units; 1 reproduces the paper in mm)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-iterations", max_iterations, "Iteration cap per projection")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+}
+
+ProjectionOptions ProjectionFlags::options() const {
+  ProjectionOptions o;
+  o.method = method == "paper" ? ProjectionMethod::paper : ProjectionMethod::robust;
+  o.eps = eps;
+  o.h = h;
+  o.max_iterations = max_iterations;
+  return o;
+}
+
+const char* status_name(ProjectionStatus status) {
+  switch (status) {
+    case ProjectionStatus::converged: return "converged";
+    case ProjectionStatus::cloud_point: return "cloud-point";
+    case ProjectionStatus::iteration_cap: return "iteration-cap";
+    case ProjectionStatus::miss: return "miss";
+  }
+  return "miss";
+}
+
+void require_extension(const std::string& path, const std::string& ext) {
+  std::string got = std::filesystem::path(path).extension().string();
+  std::transform(got.begin(), got.end(), got.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (got != ext) throw Error(path + ": expected a " + ext + " file");
+}
+
+void write_text_atomically(const std::string& path, const std::string& text) {
+  io_detail::AtomicFile file(path, /*binary=*/false);
+  file.stream() << text;
+  file.commit();
+}
+
+}  // namespace cloudcurves::cli

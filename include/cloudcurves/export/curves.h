@@ -1,0 +1,36 @@
+#pragma once
+// Writing drawn curves and feature lines for other programs: OBJ (v/l records) and PLY
+// (vertex + edge) through polyline_io.h, JSON with points and splines, an SVG preview and DXF
+// (R12 3D polylines, which every CAD program reads). The format follows the extension.
+// Coordinates are world coordinates. Written atomically; throws Error on bad input.
+#include <cloudcurves/core/cloud.h>
+#include <cloudcurves/spline/bspline.h>
+
+#include <string>
+#include <vector>
+
+namespace cloudcurves {
+
+struct ExportedCurve {
+  std::string id;                 // kept in JSON; DXF layer name when set
+  std::vector<Vec3d> points;      // world coordinates, at least 2
+  BSplineCurve spline;            // world coordinates; empty for plain polylines
+  std::string status;             // e.g. "complete", "partial"; JSON only
+};
+
+struct CurveExportOptions {
+  // SVG: draw these points lightly behind the curves (at most svg_max_points of them, evenly
+  // strided); nullptr draws the curves alone.
+  const Cloud* background = nullptr;
+  std::size_t svg_max_points = 30000;
+  int svg_width = 1000;          // pixels; the height follows the view's aspect
+  // JSON: extra members copied into the top-level object (e.g. the parameters used).
+  std::string json_extra;        // a JSON object as text, or empty
+};
+
+// Extensions: .obj .ply .json .svg .dxf. An empty list writes a valid empty file (except for
+// OBJ/PLY, which need at least one curve: Error).
+void write_curves(const std::string& path, const std::vector<ExportedCurve>& curves,
+                  const CurveExportOptions& options = {});
+
+}  // namespace cloudcurves

@@ -1,0 +1,124 @@
+#pragma once
+// Directed projection of a vertex <p, n> onto a cloud: the paper's PointProjection (SPEC A.1-A.3)
+// with a fast path that gives the paper's answer, and a robust method beyond the paper. All
+// points and rays are in the cloud's local frame (world = cloud.origin + local; convert rays with
+// world_to_local of ray.h). See docs/projection.md for the acceleration, its tolerance, the miss
+// test and measured accuracy.
+#include <cloudcurves/core/cloud.h>
+#include <cloudcurves/index/kdtree.h>
+#include <cloudcurves/project/local_fit.h>
+#include <cloudcurves/project/moment_tree.h>
+#include <cloudcurves/project/ray.h>
+
+#include <cstddef>
+#include <limits>
+#include <memory>
+#include <vector>
+
+namespace cloudcurves {
+
+enum class ProjectionMethod {
+  paper,   // SPEC A.3 exactly: eq. 9 weights with length scale h, shrinking sub-cloud
+  robust,  // the paper's iteration with h from the spacing, then a local quadric fit intersected
+           // with the ray (LocalFitOptions); more accurate on thin and on thick clouds
+};
+
+enum class ProjectionStatus {
+  converged,      // |pp - p| < eps (robust: the local fit's fixed point was reached)
+  cloud_point,    // paper: a_max == 1, p sits on cloud point k and the result is p_k
+  iteration_cap,  // max_iterations without stopping; point is the last estimate (still useful)
+  miss,           // the result lies farther than the miss distance from every cloud point (the
+                  // ray passes nowhere near the cloud), or (robust) the ray does not meet the
+                  // local surface; point and t are NaN
+};
+
+const char* to_string(ProjectionStatus status);
+const char* to_string(ProjectionMethod method);
+
+struct ProjectionOptions {
+  ProjectionMethod method = ProjectionMethod::robust;  // robust: more accurate everywhere we measured
+  double h = 1.0;             // paper: length scale of eq. 9 in cloud units, a_m = 1 / (1 +
+                              // (|p_m - p|^2 + |(p_m - p) x n|^2) / h^2); 1 reproduces the paper (mm)
+  double eps = 1e-6;          // stop when |pp - p| < eps (cloud units; the paper's 1e-6 mm)
+  int max_iterations = 100;   // paper iterations before status iteration_cap (the paper needed 4-17,
+                              // once 76)
+  double miss_distance = 0;   // > 0: a result farther than this from its nearest cloud point is a
+                              // miss; 0: miss_spacings * the context's spacing
+  double miss_spacings = 5;   // a result on a sampled surface is almost never (odds ~1e-8 for
+                              // uniform samples) farther than 5 mean spacings from every point
+  double opening = 0.25;      // fast path only: a node of radius r whose centroid has eq. 9 distance
+                              // q is summed in bulk (second-order moments) when
+                              // sqrt(2) r <= opening * sqrt(h^2 + q); 0 sums every point exactly
+  // Robust method:
+  double robust_h_spacings = 4;  // h of the first stage = this * the context's spacing (so the
+                                 // weights follow the cloud's scale, not the millimetre)
+  LocalFitOptions fit;           // second stage; fit.eps is replaced by eps
+};
+
+struct ProjectionResult {
+  Vec3d point = Vec3d::Constant(std::numeric_limits<double>::quiet_NaN());  // pp; NaN for a miss
+  double t = std::numeric_limits<double>::quiet_NaN();  // pp = p + t * n / |n| (cloud_point: the
+                                                        // cloud point's parameter along the ray)
+  int iterations = 0;             // paper iterations (robust: paper stage + fit steps)
+  std::size_t subcloud_size = 0;  // points in the last sub-cloud (robust: in the last fit)
+  double nearest_distance = std::numeric_limits<double>::quiet_NaN();  // from the result (before
+                                  // a miss blanked it) to its nearest cloud point: the miss test
+  ProjectionStatus status = ProjectionStatus::miss;
+};
+
+struct ProjectionContextOptions {
+  double spacing = 0;   // mean point spacing (cloud units) for the miss test and the robust h;
+                        // 0: mean_spacing() of the k-d tree (h for a one-point cloud)
+  MomentTreeOptions tree;
+};
+
+// Everything the projections need about one cloud, built once: a k-d tree (nearest points), the
+// moment hierarchy (fast first iteration) and the spacing. Holds a view of the cloud, which must
+// outlive the context and must not change while it exists. Const member functions and the
+// projection functions below are thread-safe.
+class ProjectionContext {
+ public:
+  // Builds its own k-d tree. Throws Error for an empty cloud, non-finite points or a negative or
+  // non-finite spacing option. A one-point cloud is allowed (see docs/projection.md).
+  explicit ProjectionContext(const Cloud& cloud, const ProjectionContextOptions& options = {});
+  // Borrows `tree` (built over this same cloud), which must outlive the context.
+  ProjectionContext(const Cloud& cloud, const KdTree& tree, const ProjectionContextOptions& options = {});
+  ~ProjectionContext();
+  ProjectionContext(ProjectionContext&&) noexcept;
+  ProjectionContext& operator=(ProjectionContext&&) noexcept;
+
+  const Cloud& cloud() const { return *cloud_; }
+  const KdTree& tree() const { return *tree_; }
+  const MomentTree& moments() const { return moments_; }
+  double spacing() const { return spacing_; }
+  // Miss distance that `options` imply for this cloud (see ProjectionOptions::miss_distance).
+  double miss_distance(const ProjectionOptions& options) const;
+  // Bytes held by the context (moment tree, and the k-d tree when it owns one).
+  std::size_t memory_bytes() const;
+
+ private:
+  const Cloud* cloud_;
+  std::unique_ptr<KdTree> own_tree_;
+  const KdTree* tree_;
+  MomentTree moments_;
+  double spacing_ = 0;
+};
+
+// Projects the vertex <ray.origin, ray.direction> onto the cloud (SPEC A.3 for method paper;
+// see ProjectionMethod for robust). The direction need not be unit: it is normalised. Throws
+// Error (naming the argument) for a zero or non-finite direction, a non-finite origin or bad
+// options; numerical outcomes (miss, iteration cap) are reported in status.
+ProjectionResult project_point(const ProjectionContext& context, const Ray& ray, const ProjectionOptions& options = {});
+
+// Projects many rays in parallel; result i belongs to rays[i] and does not depend on the thread
+// count. All rays are checked before any is projected (the Error names the first bad index).
+std::vector<ProjectionResult> project_points(const ProjectionContext& context, const std::vector<Ray>& rays,
+                                             const ProjectionOptions& options = {});
+
+// The plain O(N)-per-iteration implementation of the same methods (straight loops over the
+// cloud, double accumulation, brute-force nearest points): the ground truth the fast path is
+// tested against. Uses only context.cloud() and context.spacing(); options.opening is ignored.
+ProjectionResult project_point_reference(const ProjectionContext& context, const Ray& ray,
+                                         const ProjectionOptions& options = {});
+
+}  // namespace cloudcurves

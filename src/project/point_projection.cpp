@@ -1,0 +1,574 @@
+// PointProjection (SPEC A.1-A.3): the plain reference, the fast path over the moment tree, the
+// robust method's driver, and the batch.
+#include <cloudcurves/project/projection.h>
+
+#include <cloudcurves/core/error.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numeric>
+#include <queue>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace cloudcurves {
+
+const char* to_string(ProjectionStatus status) {
+  switch (status) {
+    case ProjectionStatus::converged: return "converged";
+    case ProjectionStatus::cloud_point: return "cloud_point";
+    case ProjectionStatus::iteration_cap: return "iteration_cap";
+    case ProjectionStatus::miss: return "miss";
+  }
+  return "unknown";
+}
+
+const char* to_string(ProjectionMethod method) {
+  switch (method) {
+    case ProjectionMethod::paper: return "paper";
+    case ProjectionMethod::robust: return "robust";
+  }
+  return "unknown";
+}
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// ---------------------------------------------------------------------------------------------
+// Shared pieces. Both implementations compute every per-point weight with these two functions, so
+// a point's membership test gives the same bits in both.
+
+// The eq. 9 distance |v|^2 + |v x n|^2, squared distance to p plus to the axis, written as
+// 2 |v|^2 - (v . n)^2 (the same for unit n; cheaper, and never below |v|^2, so no cancellation).
+inline double eq9_q(const Vec3d& v, const Vec3d& n) {
+  const double vn = v.dot(n);
+  return 2.0 * v.squaredNorm() - vn * vn;
+}
+inline double eq9_weight(double q, double inv_h2) { return 1.0 / (1.0 + q * inv_h2); }
+
+// eq. 11, clamped to a_max: rounding in a_mean = c0 / count can lift the limit above a_max when
+// all weights are equal, which would empty the sub-cloud.
+inline double next_limit(double a_mean, double a_max, int iteration) {
+  const double limit = iteration < 9 ? a_mean + (a_max - a_mean) / (10 - iteration) : a_mean + (a_max - a_mean) / 2;
+  return std::min(limit, a_max);
+}
+
+std::string vec_str(const Vec3d& v) {
+  std::ostringstream s;
+  s << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
+  return s.str();
+}
+
+Vec3d unit_direction(const Ray& ray, const char* function, const std::string& which = "ray") {
+  if (!ray.origin.allFinite())
+    throw Error(std::string(function) + ": " + which + ".origin=" + vec_str(ray.origin) + " is not finite");
+  const double norm = ray.direction.norm();
+  if (!ray.direction.allFinite() || !(norm > 0) || !std::isfinite(norm))
+    throw Error(std::string(function) + ": " + which + ".direction=" + vec_str(ray.direction) +
+                " is zero or not finite");
+  return ray.direction / norm;
+}
+
+void require(bool ok, const char* function, const char* name, double value, const char* what) {
+  if (ok) return;
+  std::ostringstream msg;
+  msg << function << ": options." << name << "=" << value << " " << what;
+  throw Error(msg.str());
+}
+
+void validate(const ProjectionOptions& o, const char* fn) {
+  require(o.h > 0 && std::isfinite(o.h), fn, "h", o.h, "must be positive and finite");
+  require(o.eps > 0 && std::isfinite(o.eps), fn, "eps", o.eps, "must be positive and finite");
+  require(o.max_iterations >= 1, fn, "max_iterations", o.max_iterations, "must be at least 1");
+  require(o.miss_distance >= 0 && std::isfinite(o.miss_distance), fn, "miss_distance", o.miss_distance,
+          "must be non-negative and finite");
+  require(o.miss_spacings > 0 && std::isfinite(o.miss_spacings), fn, "miss_spacings", o.miss_spacings,
+          "must be positive and finite");
+  require(o.opening >= 0 && o.opening <= 1, fn, "opening", o.opening, "must be in [0, 1]");
+  require(o.robust_h_spacings > 0 && std::isfinite(o.robust_h_spacings), fn, "robust_h_spacings",
+          o.robust_h_spacings, "must be positive and finite");
+  require(o.fit.neighbours >= 3, fn, "fit.neighbours", o.fit.neighbours, "must be at least 3");
+  require(o.fit.max_iterations >= 1, fn, "fit.max_iterations", o.fit.max_iterations, "must be at least 1");
+  require(o.method == ProjectionMethod::paper || o.method == ProjectionMethod::robust, fn, "method",
+          static_cast<int>(o.method), "is not a ProjectionMethod");
+}
+
+// What the paper's iteration returns before the miss test.
+struct PaperOutcome {
+  Vec3d point = Vec3d::Constant(kNaN);
+  double t = kNaN;
+  int iterations = 0;
+  std::size_t subcloud = 0;
+  ProjectionStatus status = ProjectionStatus::iteration_cap;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Reference: SPEC A.3 as written, O(N) per iteration.
+
+PaperOutcome paper_reference(const Cloud& cloud, const Vec3d& p0, const Vec3d& n, double h, double eps, int cap) {
+  const double inv_h2 = 1.0 / (h * h);
+  std::vector<std::uint32_t> sub(cloud.size());
+  std::iota(sub.begin(), sub.end(), 0u);
+  std::vector<double> a(cloud.size());
+  PaperOutcome out;
+  Vec3d p = p0;
+  double t_total = 0;
+  for (int K = 1; K <= cap; ++K) {
+    double c0 = 0;
+    Vec3d c = Vec3d::Zero();
+    double a_max = -1;
+    std::uint32_t k_max = 0;
+    for (std::size_t i = 0; i < sub.size(); ++i) {
+      const Vec3d pm = cloud.points[sub[i]].cast<double>();
+      a[i] = eq9_weight(eq9_q(pm - p, n), inv_h2);
+      c0 += a[i];
+      c += a[i] * pm;
+      if (a[i] > a_max) {  // strict: the first (smallest index) of equal weights wins
+        a_max = a[i];
+        k_max = sub[i];
+      }
+    }
+    const double t = (c.dot(n) - c0 * p.dot(n)) / c0;  // eq. 3 with |n| = 1
+    const Vec3d pp = p + t * n;
+    out.iterations = K;
+    out.subcloud = sub.size();
+    t_total += t;
+    if ((pp - p).norm() < eps) {
+      out.point = pp;
+      out.t = t_total;
+      out.status = ProjectionStatus::converged;
+      return out;
+    }
+    if (a_max == 1) {
+      out.point = cloud.points[k_max].cast<double>();
+      out.t = (out.point - p0).dot(n);
+      out.status = ProjectionStatus::cloud_point;
+      return out;
+    }
+    const double limit = next_limit(c0 / static_cast<double>(sub.size()), a_max, K);
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < sub.size(); ++i)
+      if (a[i] >= limit) sub[kept++] = sub[i];
+    sub.resize(kept);
+    p = pp;
+  }
+  out.point = p;
+  out.t = t_total;
+  out.status = ProjectionStatus::iteration_cap;
+  return out;
+}
+
+// Brute-force nearest cloud point distance (double).
+double nearest_distance_reference(const Cloud& cloud, const Vec3d& x) {
+  double best = kInf;
+  for (const Vec3f& q : cloud.points) best = std::min(best, (q.cast<double>() - x).squaredNorm());
+  return std::sqrt(best);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Fast path. Iteration K sums over the sub-cloud S_K = { m : a_m(p_j) >= limit_j, j < K }, where
+// p_j is the vertex iteration j weighted with. While S_K is large it is never listed: the tree is
+// walked with the constraints (whole nodes surely in or surely out are decided from bounds, the
+// rest point by point, exactly as the reference), and nodes surely inside and far from p (in the
+// eq. 9 metric) are summed in bulk from their moments. Once the previous sub-cloud is small it is
+// listed and the iterations proceed exactly as in the reference.
+
+#ifdef CLOUDCURVES_PROJECTION_STATS
+}  // namespace
+long g_stat[64][4];  // per iteration: nodes visited, points exact, bulk nodes, mode
+namespace {
+#define STAT(k, i) (++g_stat[std::min(k, 63)][i])
+#else
+#define STAT(k, i) ((void)0)
+#endif
+
+constexpr std::size_t kListLimit = 2048;  // list the sub-cloud once the previous one is this small
+constexpr int kMaxConstraints = 32;       // beyond this many tree-walk iterations, list anyway
+
+struct Constraint {
+  Vec3d p;        // vertex of that iteration
+  double limit;   // a_m(p) >= limit keeps point m
+  double q_in;    // nodes whose q bound is below this are surely in
+  double q_out;   // nodes whose q lower bound is above this are surely out
+};
+
+Constraint make_constraint(const Vec3d& p, double limit, double h2) {
+  // a >= limit <=> q <= h2 (1/limit - 1) in exact arithmetic; the margins cover rounding of the
+  // per-point weight (relative 1e-16, absolute near q = 0) and of the bounds.
+  const double q = h2 * (1.0 / limit - 1.0);
+  return {p, limit, q * (1 - 1e-9) - 1e-12 * h2, q * (1 + 1e-9) + 1e-12 * h2};
+}
+
+// Bounds of the eq. 9 distance q(x) = (x - c)^T M (x - c), M = 2I - n n^T, over a node's ball
+// (centroid, radius r), given q at the centroid: in the metric of M the ball lies within distance
+// sqrt(2) r of the centroid (M's largest eigenvalue is 2), so sqrt(q) varies by at most sqrt(2) r.
+struct NodeBounds {
+  double q_lo, q_hi;
+};
+
+inline NodeBounds node_q_bounds(double q_centroid, double radius) {
+  const double root = std::sqrt(q_centroid), spread = 1.4142135623730951 * radius * (1 + 1e-12);
+  const double lo = std::max(0.0, root - spread), hi = root + spread;
+  return {lo * lo, hi * hi};
+}
+
+struct Sums {
+  double c0 = 0;
+  Vec3d s = Vec3d::Zero();  // sum a_m (p_m - p)
+  std::size_t count = 0;
+  double a_max = -1;
+  std::uint32_t max_cloud_index = std::numeric_limits<std::uint32_t>::max();
+  std::uint32_t max_pos = 0;    // tree position of the maximum
+  double bulk_q_lo = kInf;      // smallest q lower bound of a node summed in bulk
+};
+
+inline void take_max(Sums& sums, double a, std::uint32_t cloud_index, std::uint32_t pos) {
+  if (a > sums.a_max || (a == sums.a_max && cloud_index < sums.max_cloud_index)) {
+    sums.a_max = a;
+    sums.max_cloud_index = cloud_index;
+    sums.max_pos = pos;
+  }
+}
+
+class FastPaper {
+ public:
+  FastPaper(const MomentTree& tree, const Vec3d& p0, const Vec3d& n, double h, double opening)
+      : tree_(tree), nodes_(tree.nodes()), pts_(tree.points()), idx_(tree.cloud_index()), p0_(p0), n_(n),
+        h2_(h * h), inv_h2_(1.0 / (h * h)), opening2_(opening * opening) {}
+
+  PaperOutcome run(double eps, int cap) {
+    PaperOutcome out;
+    Vec3d p = p0_;
+    double t_total = 0;
+    std::size_t previous = tree_.size();
+    bool listed = false;
+    for (int K = 1; K <= cap; ++K) {
+      if (!listed && (previous <= kListLimit || constraints_.size() >= static_cast<std::size_t>(kMaxConstraints))) {
+        enumerate();
+        listed = true;
+      }
+      k_ = K;
+      Sums sums = listed ? list_sums(p) : walk_sums(p);
+      const double t = sums.s.dot(n_) / sums.c0;  // eq. 3: (c . n - c0 p . n) / c0 with c - c0 p = s
+      const Vec3d pp = p + t * n_;
+      out.iterations = K;
+      out.subcloud = sums.count;
+      t_total += t;
+      if ((pp - p).norm() < eps) {
+        out.point = pp;
+        out.t = t_total;
+        out.status = ProjectionStatus::converged;
+        return out;
+      }
+      if (sums.a_max == 1) {
+        out.point = pts_[sums.max_pos].cast<double>();
+        out.t = (out.point - p0_).dot(n_);
+        out.status = ProjectionStatus::cloud_point;
+        return out;
+      }
+      const double limit = next_limit(sums.c0 / static_cast<double>(sums.count), sums.a_max, K);
+      if (listed) {
+        std::size_t kept = 0;
+        for (std::size_t i = 0; i < list_.size(); ++i)
+          if (weights_[i] >= limit) list_[kept++] = list_[i];
+        list_.resize(kept);
+      } else {
+        constraints_.push_back(make_constraint(p, limit, h2_));
+      }
+      previous = sums.count;
+      p = pp;
+    }
+    out.point = p;
+    out.t = t_total;
+    out.status = ProjectionStatus::iteration_cap;
+    return out;
+  }
+
+ private:
+  using Mask = std::uint32_t;  // bit j set: constraint j still to be checked below this node
+
+  // Classifies `node` against the constraints in `mask`: returns false if surely out; clears the
+  // bits of the constraints it surely satisfies.
+  bool classify(const MomentNode& node, Mask& mask) const {
+    for (Mask m = mask; m != 0; m &= m - 1) {
+      const int j = __builtin_ctz(m);
+      const Constraint& c = constraints_[j];
+      const NodeBounds b = node_q_bounds(eq9_q(node.centroid - c.p, n_), node.radius);
+      if (b.q_lo > c.q_out) return false;
+      if (b.q_hi < c.q_in) mask &= ~(Mask(1) << j);
+    }
+    return true;
+  }
+
+  bool passes(const Vec3d& pm, Mask mask) const {
+    for (Mask m = mask; m != 0; m &= m - 1) {
+      const Constraint& c = constraints_[__builtin_ctz(m)];
+      // The weight decreases monotonically with q (also in floating point), so only q near the
+      // limit needs the exact weight test the reference makes.
+      const double q = eq9_q(pm - c.p, n_);
+      if (q < c.q_in) continue;
+      if (q > c.q_out || !(eq9_weight(q, inv_h2_) >= c.limit)) return false;
+    }
+    return true;
+  }
+
+  Mask all_constraints() const {
+    return constraints_.empty() ? 0 : static_cast<Mask>((std::uint64_t(1) << constraints_.size()) - 1);
+  }
+
+  // Lists S_K (tree positions) from the constraints.
+  void enumerate() {
+    list_.clear();
+    struct Item {
+      std::uint32_t node;
+      Mask mask;
+    };
+    std::vector<Item> stack{{0, all_constraints()}};
+    while (!stack.empty()) {
+      Item item = stack.back();
+      stack.pop_back();
+      const MomentNode& node = nodes_[item.node];
+      if (!classify(node, item.mask)) continue;
+      if (item.mask == 0) {
+        for (std::uint32_t i = node.begin; i < node.end; ++i) list_.push_back(i);
+      } else if (node.leaf()) {
+        for (std::uint32_t i = node.begin; i < node.end; ++i)
+          if (passes(pts_[i].cast<double>(), item.mask)) list_.push_back(i);
+      } else {
+        stack.push_back({node.right, item.mask});
+        stack.push_back({item.node + 1, item.mask});
+      }
+    }
+    std::sort(list_.begin(), list_.end());
+  }
+
+  Sums list_sums(const Vec3d& p) {
+    Sums sums;
+    for (std::size_t i = 0; i < list_.size(); ++i) STAT(k_, 3);
+    weights_.resize(list_.size());
+    for (std::size_t i = 0; i < list_.size(); ++i) {
+      const Vec3d v = pts_[list_[i]].cast<double>() - p;
+      const double a = eq9_weight(eq9_q(v, n_), inv_h2_);
+      weights_[i] = a;
+      sums.c0 += a;
+      sums.s += a * v;
+      take_max(sums, a, idx_[list_[i]], list_[i]);
+    }
+    sums.count = list_.size();
+    return sums;
+  }
+
+  // Second-order far-field sum of a node (see docs/projection.md): with v the centroid offset,
+  // b = M v (M = 2I - n n^T, so q(v) = v^T M v), g = h^2 + q(v) and C the central second moments,
+  //   sum a   ~ (h^2/g) (N - tr(M C)/g + 4 b^T C b / g^2)
+  //   sum a d ~ (h^2/g) (-2 C b / g)       (d = p_m - centroid)
+  void bulk(const MomentNode& node, const Vec3d& v, double q, Sums& sums) const {
+    const float* m = node.second;
+    const double vn = v.dot(n_);
+    const Vec3d b = 2.0 * v - vn * n_;
+    const Vec3d cb(m[0] * b.x() + m[1] * b.y() + m[2] * b.z(), m[1] * b.x() + m[3] * b.y() + m[4] * b.z(),
+                   m[2] * b.x() + m[4] * b.y() + m[5] * b.z());
+    const Vec3d cn(m[0] * n_.x() + m[1] * n_.y() + m[2] * n_.z(), m[1] * n_.x() + m[3] * n_.y() + m[4] * n_.z(),
+                   m[2] * n_.x() + m[4] * n_.y() + m[5] * n_.z());
+    const double tr_mc = 2.0 * (m[0] + m[3] + m[5]) - n_.dot(cn);
+    const double inv_g = 1.0 / (h2_ + q);
+    const double a0 = h2_ * inv_g;
+    const double c0 = a0 * (static_cast<double>(node.count()) - tr_mc * inv_g + 4.0 * b.dot(cb) * inv_g * inv_g);
+    sums.c0 += c0;
+    sums.s += c0 * v - (2.0 * a0 * inv_g) * cb;
+    sums.count += node.count();
+  }
+
+  Sums walk_sums(const Vec3d& p) {
+    Sums sums;
+    struct Item {
+      std::uint32_t node;
+      Mask mask;
+    };
+    Item stack[128];
+    int top = 0;
+    stack[top++] = {0, all_constraints()};
+    while (top > 0) {
+      Item item = stack[--top];
+      const MomentNode& node = nodes_[item.node];
+      STAT(k_, 0);
+      if (!classify(node, item.mask)) continue;
+      if (item.mask == 0 && opening2_ > 0) {
+        const Vec3d v = node.centroid - p;
+        const double q = eq9_q(v, n_);
+        if (2.0 * node.radius * node.radius <= opening2_ * (h2_ + q)) {
+          bulk(node, v, q, sums);
+          STAT(k_, 2);
+          sums.bulk_q_lo = std::min(sums.bulk_q_lo, node_q_bounds(q, node.radius).q_lo);
+          continue;
+        }
+      }
+      if (node.leaf()) {
+        for (std::uint32_t i = node.begin; i < node.end; ++i) {
+          const Vec3d pm = pts_[i].cast<double>();
+          if (item.mask != 0) STAT(k_, 1); else STAT(k_, 3);
+          if (item.mask != 0 && !passes(pm, item.mask)) continue;
+          const Vec3d v = pm - p;
+          const double a = eq9_weight(eq9_q(v, n_), inv_h2_);
+          sums.c0 += a;
+          sums.s += a * v;
+          ++sums.count;
+          take_max(sums, a, idx_[i], i);
+        }
+      } else {
+        stack[top++] = {node.right, item.mask};
+        stack[top++] = {item.node + 1, item.mask};
+      }
+    }
+    // A bulk node might hold the largest weight: find it exactly.
+    if (sums.bulk_q_lo < kInf && eq9_weight(sums.bulk_q_lo * (1 - 1e-12), inv_h2_) >= sums.a_max) exact_max(p, sums);
+    return sums;
+  }
+
+  // Best-first search of the exact maximum weight over S_K (ties: smallest cloud index).
+  void exact_max(const Vec3d& p, Sums& sums) const {
+    struct Item {
+      double a_hi;
+      std::uint32_t node;
+      Mask mask;
+      bool operator<(const Item& o) const { return a_hi < o.a_hi; }
+    };
+    std::priority_queue<Item> queue;
+    auto push = [&](std::uint32_t id, Mask mask) {
+      const MomentNode& node = nodes_[id];
+      if (!classify(node, mask)) return;
+      const double a_hi = eq9_weight(node_q_bounds(eq9_q(node.centroid - p, n_), node.radius).q_lo * (1 - 1e-12), inv_h2_);
+      if (a_hi >= sums.a_max) queue.push({a_hi, id, mask});
+    };
+    push(0, all_constraints());
+    while (!queue.empty()) {
+      const Item item = queue.top();
+      queue.pop();
+      if (item.a_hi < sums.a_max) break;
+      const MomentNode& node = nodes_[item.node];
+      if (node.leaf()) {
+        for (std::uint32_t i = node.begin; i < node.end; ++i) {
+          const Vec3d pm = pts_[i].cast<double>();
+          if (item.mask != 0 && !passes(pm, item.mask)) continue;
+          take_max(sums, eq9_weight(eq9_q(pm - p, n_), inv_h2_), idx_[i], i);
+        }
+      } else {
+        push(item.node + 1, item.mask);
+        push(node.right, item.mask);
+      }
+    }
+  }
+
+  const MomentTree& tree_;
+  const std::vector<MomentNode>& nodes_;
+  const std::vector<Vec3f>& pts_;
+  const std::vector<std::uint32_t>& idx_;
+  Vec3d p0_, n_;
+  double h2_, inv_h2_, opening2_;
+  std::vector<Constraint> constraints_;
+  std::vector<std::uint32_t> list_;
+  std::vector<double> weights_;
+  int k_ = 0;
+};
+
+double nearest_distance_fast(const KdTree& tree, const Vec3d& x) {
+  std::uint32_t index = 0;
+  float dist2 = 0;
+  if (tree.knn(x.cast<float>(), 1, &index, &dist2) == 0) return kInf;
+  return (tree.cloud().points[index].cast<double>() - x).norm();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Both methods over either implementation.
+
+ProjectionResult finish(PaperOutcome o, double nearest, double miss_distance) {
+  ProjectionResult r;
+  r.iterations = o.iterations;
+  r.subcloud_size = o.subcloud;
+  r.nearest_distance = nearest;
+  if (!(nearest <= miss_distance)) {
+    r.status = ProjectionStatus::miss;
+    return r;
+  }
+  r.point = o.point;
+  r.t = o.t;
+  r.status = o.status;
+  return r;
+}
+
+template <class Paper, class Fit, class Nearest>
+ProjectionResult project_with(const ProjectionContext& context, const ProjectionOptions& options, Paper paper, Fit fit,
+                              Nearest nearest) {
+  const double miss = context.miss_distance(options);
+  if (options.method == ProjectionMethod::paper) {
+    const PaperOutcome o = paper(options.h);
+    return finish(o, nearest(o.point), miss);
+  }
+  // Robust: the paper's iteration with weights on the cloud's scale finds the right sheet of the
+  // surface near the vertex; the local quadric fit then removes its bias (averaging over a few
+  // spacings on thin clouds, over the thickness on thick ones).
+  const double h = context.spacing() > 0 ? options.robust_h_spacings * context.spacing() : options.h;
+  const PaperOutcome start = paper(h);
+  ProjectionResult first = finish(start, nearest(start.point), miss);
+  if (first.status == ProjectionStatus::miss) return first;
+  LocalFitOptions fo = options.fit;
+  fo.eps = options.eps;
+  const LocalFitResult f = fit(start.t, fo);
+  if (f.status == LocalFitStatus::degenerate) return first;  // nothing to fit (one or collinear points)
+  PaperOutcome o;
+  o.iterations = start.iterations + f.iterations;
+  o.subcloud = f.neighbours;
+  o.point = f.point;
+  o.t = f.t;
+  o.status = f.status == LocalFitStatus::converged ? ProjectionStatus::converged : ProjectionStatus::iteration_cap;
+  if (f.status == LocalFitStatus::no_intersection) {
+    ProjectionResult r = finish(o, kNaN, miss);
+    r.status = ProjectionStatus::miss;
+    return r;
+  }
+  return finish(o, nearest(o.point), miss);
+}
+
+}  // namespace
+
+ProjectionResult project_point(const ProjectionContext& context, const Ray& ray, const ProjectionOptions& options) {
+  validate(options, "project_point");
+  const Vec3d n = unit_direction(ray, "project_point");
+  const Ray unit_ray{ray.origin, n};
+  return project_with(
+      context, options,
+      [&](double h) { return FastPaper(context.moments(), ray.origin, n, h, options.opening).run(options.eps, options.max_iterations); },
+      [&](double t, const LocalFitOptions& fo) { return intersect_local_fit(context.tree(), unit_ray, t, fo); },
+      [&](const Vec3d& x) { return nearest_distance_fast(context.tree(), x); });
+}
+
+ProjectionResult project_point_reference(const ProjectionContext& context, const Ray& ray, const ProjectionOptions& options) {
+  validate(options, "project_point_reference");
+  const Vec3d n = unit_direction(ray, "project_point_reference");
+  const Ray unit_ray{ray.origin, n};
+  const Cloud& cloud = context.cloud();
+  return project_with(
+      context, options,
+      [&](double h) { return paper_reference(cloud, ray.origin, n, h, options.eps, options.max_iterations); },
+      [&](double t, const LocalFitOptions& fo) { return intersect_local_fit_reference(cloud, unit_ray, t, fo); },
+      [&](const Vec3d& x) { return nearest_distance_reference(cloud, x); });
+}
+
+std::vector<ProjectionResult> project_points(const ProjectionContext& context, const std::vector<Ray>& rays,
+                                             const ProjectionOptions& options) {
+  validate(options, "project_points");
+  for (std::size_t i = 0; i < rays.size(); ++i) unit_direction(rays[i], "project_points", "rays[" + std::to_string(i) + "]");
+  std::vector<ProjectionResult> results(rays.size());
+  const auto count = static_cast<std::int64_t>(rays.size());
+  // Each projection is sequential and deterministic, written to its own slot.
+#pragma omp parallel for schedule(dynamic, 8)
+  for (std::int64_t i = 0; i < count; ++i) results[i] = project_point(context, rays[i], options);
+  return results;
+}
+
+}  // namespace cloudcurves
