@@ -11,5 +11,11 @@ cli=build/bin/cloudcurves
 "$cli" sample last -n 200000 -o "$out/shoe_last.ply"
 "$cli" sample patch -n 100000 -o "$out/bspline_patch.ply"
 "$cli" info "$out/stone_tool.ply" | tee "$out/stone_tool.info.txt"
+# Style lines drawn onto the last (SPEC Part A, smooth projected splines), with an SVG preview.
+"$cli" draw "$out/shoe_last.ply" --design examples/last_design.json --mode smooth-spline -o "$out/last_curves.obj"
+"$cli" draw "$out/shoe_last.ply" --design examples/last_design.json --mode smooth-spline -o "$out/last_curves.svg"
+"$cli" draw "$out/shoe_last.ply" --design examples/last_design.json --mode smooth-spline -o "$out/last_curves.json"
 echo
-echo "output: $(pwd)/$out (stone_tool.ply, shoe_last.ply, bspline_patch.ply, stone_tool.info.txt)"
+echo "output: $(pwd)/$out"
+echo "  clouds: stone_tool.ply shoe_last.ply bspline_patch.ply (info: stone_tool.info.txt)"
+echo "  curves on the last: last_curves.obj last_curves.svg last_curves.json"
