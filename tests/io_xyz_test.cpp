@@ -211,6 +211,19 @@ TEST(XyzRead, ByteOrderMarkAndNoFinalNewline) {
   expect_point(r.cloud, 1, 4, 5, 6);
 }
 
+TEST(XyzRead, ClassicMacLineEnds) {
+  TempDir dir;
+  const auto r = read_cloud(dir.write("mac.xyz", "x y z\r1 2 3\r4 5 6\r"));
+  ASSERT_EQ(r.cloud.size(), 2u);
+  expect_point(r.cloud, 1, 4, 5, 6);
+}
+
+TEST(XyzError, Utf16IsNamed) {
+  TempDir dir;
+  const std::string path = dir.write("u.txt", std::string("\xFF\xFEx\0 \0y\0 \0z\0\n\0", 14));
+  EXPECT_CONTAINS(error_of([&] { read_cloud(path); }), path + ": line 1: UTF-16");
+}
+
 TEST(XyzRead, PtsCountLineAndIntensity) {
   TempDir dir;
   const auto r = read_cloud(dir.write("scan.pts", "3\n1 2 3 -100\n4 5 6 200\n7 8 9 0\n"));

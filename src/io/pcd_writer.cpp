@@ -11,59 +11,21 @@
 #include <vector>
 
 #include "readers.h"
+#include "text_reader.h"
+#include "write_support.h"
 
 namespace cloudcurves::io_detail {
 
 namespace {
 
-constexpr bool kHostLittleEndian = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
 constexpr std::size_t kFlushBytes = 1 << 20;
 
 // Field names the reader gives a meaning to; a scalar field must not take one of them.
 const std::set<std::string> kReserved = {"x", "y", "z", "normal_x", "normal_y", "normal_z", "nx", "ny", "nz",
                                          "rgb", "rgba", "_"};
 
-// Scalar field names as PCD field names: no blanks, unique, never a reserved one (such a field
-// gets the "scalar_" prefix, as CloudCompare does).
-std::vector<std::string> field_names(const Cloud& cloud) {
-  std::set<std::string> used;
-  std::vector<std::string> names;
-  for (const auto& f : cloud.fields) {
-    std::string n = f.name;
-    for (char& c : n)
-      if (static_cast<unsigned char>(c) <= ' ' || c == 127) c = '_';
-    while (kReserved.count(n) || used.count(n)) n = "scalar_" + n;
-    used.insert(n);
-    names.push_back(n);
-  }
-  return names;
-}
-
-template <typename T>
-void put(std::vector<char>& buf, T v) {
-  char bytes[sizeof(T)];
-  std::memcpy(bytes, &v, sizeof(T));
-  if constexpr (!kHostLittleEndian) std::reverse(bytes, bytes + sizeof(T));
-  buf.insert(buf.end(), bytes, bytes + sizeof(T));
-}
-
-template <typename T>
-void put_text(std::string& s, T v, int precision) {
-  char tmp[64];
-  const auto r = std::to_chars(tmp, tmp + sizeof tmp, v, std::chars_format::general, precision);
-  s.append(tmp, r.ptr);
-}
-
 std::uint32_t packed(Rgb8 c) {
   return (std::uint32_t{c.r} << 16) | (std::uint32_t{c.g} << 8) | std::uint32_t{c.b};
-}
-
-// Significant digits for world coordinates: `precision` plus the digits of the shift, so the
-// local float's digits survive (as the PLY writer does).
-int world_precision(const Cloud& cloud, int precision) {
-  const double shift = cloud.origin.cwiseAbs().maxCoeff();
-  const int extra = shift >= 1 ? static_cast<int>(std::floor(std::log10(shift))) + 1 : 0;
-  return std::min(17, precision + extra);
 }
 
 }  // namespace
@@ -74,7 +36,7 @@ void write_pcd(std::ostream& out, const Cloud& cloud, const WriteOptions& option
     throw Error("write_pcd: precision=" + std::to_string(options.precision) + " is outside 1..17");
   const bool world = !cloud.origin.isZero();
   const bool normals = cloud.has_normals(), colours = cloud.has_colours();
-  const std::vector<std::string> names = field_names(cloud);
+  const std::vector<std::string> names = safe_field_names(cloud, kReserved);
 
   std::string fields = "FIELDS x y z", size = world ? "SIZE 8 8 8" : "SIZE 4 4 4", type = "TYPE F F F",
               count = "COUNT 1 1 1";
@@ -96,7 +58,7 @@ void write_pcd(std::ostream& out, const Cloud& cloud, const WriteOptions& option
   out.write(header.data(), static_cast<std::streamsize>(header.size()));
 
   if (ascii) {
-    const int p = options.precision, pw = world_precision(cloud, p);
+    const int p = options.precision, pw = world_precision(cloud.origin.cwiseAbs().maxCoeff(), p);
     std::string s;
     for (std::size_t i = 0; i < cloud.size() && out; ++i) {
       for (int a = 0; a < 3; ++a) {

@@ -11,57 +11,19 @@
 #include <vector>
 
 #include "readers.h"
+#include "text_reader.h"
+#include "write_support.h"
 
 namespace cloudcurves::io_detail {
 
 namespace {
 
-constexpr bool kHostLittleEndian = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
 constexpr std::size_t kFlushBytes = 1 << 20;
 
 // Property names the reader gives a meaning to; a field must not take one of them.
 const std::set<std::string> kReserved = {"x", "y", "z", "nx", "ny", "nz", "normal_x", "normal_y", "normal_z",
                                          "red", "green", "blue", "r", "g", "b", "diffuse_red", "diffuse_green",
                                          "diffuse_blue"};
-
-// Field names as PLY property names: no blanks, unique, and never one the reader would take for
-// a coordinate, normal or colour (such a field gets the "scalar_" prefix CloudCompare uses).
-std::vector<std::string> property_names(const Cloud& cloud) {
-  std::set<std::string> used;
-  std::vector<std::string> names;
-  for (const auto& f : cloud.fields) {
-    std::string n = f.name;
-    for (char& c : n)
-      if (static_cast<unsigned char>(c) <= ' ' || c == 127) c = '_';
-    while (kReserved.count(n) || used.count(n)) n = "scalar_" + n;
-    used.insert(n);
-    names.push_back(n);
-  }
-  return names;
-}
-
-template <typename T>
-void put(std::vector<char>& buf, T v) {
-  char bytes[sizeof(T)];
-  std::memcpy(bytes, &v, sizeof(T));
-  if constexpr (!kHostLittleEndian) std::reverse(bytes, bytes + sizeof(T));
-  buf.insert(buf.end(), bytes, bytes + sizeof(T));
-}
-
-template <typename T>
-void put_text(std::string& s, T v, int precision) {
-  char tmp[64];
-  const auto r = std::to_chars(tmp, tmp + sizeof tmp, v, std::chars_format::general, precision);
-  s.append(tmp, r.ptr);
-}
-
-// Significant digits for world coordinates: enough beyond `precision` to cover the shift, so the
-// local float's digits survive (precision 9 and a shift of 500000 give 15 digits).
-int world_precision(const Cloud& cloud, int precision) {
-  const double shift = cloud.origin.cwiseAbs().maxCoeff();
-  const int extra = shift >= 1 ? static_cast<int>(std::floor(std::log10(shift))) + 1 : 0;
-  return std::min(17, precision + extra);
-}
 
 }  // namespace
 
@@ -71,7 +33,7 @@ void write_ply(std::ostream& out, const Cloud& cloud, const WriteOptions& option
     throw Error("write_ply: precision=" + std::to_string(options.precision) + " is outside 1..17");
   const bool world = !cloud.origin.isZero();
   const bool normals = cloud.has_normals(), colours = cloud.has_colours();
-  const std::vector<std::string> names = property_names(cloud);
+  const std::vector<std::string> names = safe_field_names(cloud, kReserved);
 
   std::string header = "ply\nformat ";
   header += ascii ? "ascii 1.0\n" : "binary_little_endian 1.0\n";
@@ -87,7 +49,7 @@ void write_ply(std::ostream& out, const Cloud& cloud, const WriteOptions& option
 
   const std::size_t n = cloud.size();
   if (ascii) {
-    const int p = options.precision, pw = world_precision(cloud, p);
+    const int p = options.precision, pw = world_precision(cloud.origin.cwiseAbs().maxCoeff(), p);
     std::string s;
     for (std::size_t i = 0; i < n && out; ++i) {
       for (int a = 0; a < 3; ++a) {

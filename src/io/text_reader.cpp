@@ -82,13 +82,17 @@ bool TextReader::refill() {
   const auto got = static_cast<std::size_t>(in_.gcount());
   end_ += got;
   if (got == 0) eof_ = true;
+  if (first_fill_ && got > 0) {
+    first_fill_ = false;
+    if (!std::memchr(buffer_.data(), '\n', end_) && std::memchr(buffer_.data(), '\r', end_)) end_of_line_ = '\r';
+  }
   return got > 0;
 }
 
 bool TextReader::next(std::string_view& line) {
   for (;;) {
     const char* start = buffer_.data() + pos_;
-    const void* nl = pos_ < end_ ? std::memchr(start, '\n', end_ - pos_) : nullptr;
+    const void* nl = pos_ < end_ ? std::memchr(start, end_of_line_, end_ - pos_) : nullptr;
     std::size_t len = 0;
     if (nl != nullptr) {
       len = static_cast<std::size_t>(static_cast<const char*>(nl) - start);

@@ -17,7 +17,8 @@ class TextReader {
  public:
   explicit TextReader(std::istream& in, std::size_t block = 1 << 20);
   // Next line into `line`; false at end of input. The view stays valid until the next call.
-  // A UTF-8 byte order mark before the first line is dropped (Windows editors write one).
+  // A UTF-8 byte order mark before the first line is dropped (Windows editors write one). A
+  // stream whose first block has carriage returns and no '\n' has classic Mac line ends ("\r").
   bool next(std::string_view& line);
   std::size_t line_number() const { return line_number_; }
   // Bytes consumed so far (for progress).
@@ -30,6 +31,8 @@ class TextReader {
   std::size_t pos_ = 0, end_ = 0, consumed_ = 0;
   std::size_t line_number_ = 0;
   bool eof_ = false;
+  bool first_fill_ = true;
+  char end_of_line_ = '\n';
 };
 
 // The size of a seekable stream's remaining input, or nothing (pipes); the position is kept.

@@ -191,6 +191,10 @@ bool XyzReader::read_preamble(std::string_view& first_data) {
   bool first_content = true;
   std::string_view line;
   while (reader_.next(line)) {
+    // Excel's "Unicode text" export and Notepad's "Unicode" are UTF-16: say so, not "not a number".
+    if (reader_.line_number() == 1 && line.size() >= 2 &&
+        ((line[0] == '\xFF' && line[1] == '\xFE') || (line[0] == '\xFE' && line[1] == '\xFF')))
+      fail("UTF-16 text is not supported; save the file as ASCII or UTF-8");
     const std::string_view t = trim(line);
     if (t.empty()) continue;
     if (is_comment(t)) {
