@@ -135,3 +135,103 @@ TEST_F(Cli, SampleWritesTheRequestedNumberOfPoints) {
   EXPECT_EQ(run_cli("sample cube -o " + path("x.ply")).code, 2);
   EXPECT_EQ(run_cli("sample patch -n 0 -o " + path("x.ply")).code, 2);
 }
+
+namespace {
+// A 41 x 41 grid on the plane z = 2, spacing 0.5.
+std::string plane_grid() {
+  std::string text;
+  for (int i = 0; i <= 40; ++i)
+    for (int j = 0; j <= 40; ++j) text += std::to_string(i * 0.5) + " " + std::to_string(j * 0.5) + " 2\n";
+  return text;
+}
+}  // namespace
+
+TEST_F(Cli, ProjectKeepsRayOrderAndReportsMisses) {
+  write_text("plane.xyz", plane_grid());
+  write_text("rays.json", R"({"rays": [{"p": [5.2, 7.3, 10], "n": [0, 0, -3]},
+                                       {"p": [5, 5, 10], "n": [1, 0, 0]},
+                                       {"p": [12.1, 3.4, -4], "n": [0.1, 0, 1]}]})");
+  const CliRun r = run_cli("project " + path("plane.xyz") + " --rays " + path("rays.json") + " -o " + path("out.json"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(path("out.json"));
+  const auto json = nlohmann::json::parse(in);
+  ASSERT_EQ(json["points"].size(), 3u);
+  const auto& hit = json["points"][0];
+  EXPECT_EQ(hit["status"], "converged");
+  EXPECT_NEAR(hit["p"][0].get<double>(), 5.2, 1e-3);
+  EXPECT_NEAR(hit["p"][1].get<double>(), 7.3, 1e-3);
+  EXPECT_NEAR(hit["p"][2].get<double>(), 2.0, 0.025);
+  EXPECT_EQ(json["points"][1]["status"], "miss");  // parallel to the plane, 8 above it
+  EXPECT_TRUE(json["points"][1]["p"].is_null());
+  // The exact hit of ray 2 is (12.1 + 0.6, 3.4, 2).
+  EXPECT_NEAR(json["points"][2]["p"][0].get<double>(), 12.7, 0.01);
+  EXPECT_NEAR(json["points"][2]["p"][2].get<double>(), 2.0, 0.025);
+}
+
+TEST_F(Cli, ProjectRefusesBadRequestsWithTheJsonPath) {
+  write_text("plane.xyz", plane_grid());
+  write_text("zero.json", R"({"rays": [{"p": [1, 1, 5], "n": [0, 0, -1]}, {"p": [1, 1, 5], "n": [0, 0, 0]}]})");
+  CliRun r = run_cli("project " + path("plane.xyz") + " --rays " + path("zero.json") + " -o " + path("out.json"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("/rays/1/n"), std::string::npos) << r.out;
+  write_text("nan.json", R"({"rays": [{"p": [1, "x", 5], "n": [0, 0, -1]}]})");
+  r = run_cli("project " + path("plane.xyz") + " --rays " + path("nan.json") + " -o " + path("out.json"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("/rays/0/p/1"), std::string::npos) << r.out;
+  write_text("broken.json", R"({"rays": [)");
+  r = run_cli("project " + path("plane.xyz") + " --rays " + path("broken.json") + " -o " + path("out.json"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("invalid JSON"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(path("out.json")));
+}
+
+TEST_F(Cli, DrawWritesOnePolylinePerDesignCurveOnTheCloud) {
+  write_text("plane.xyz", plane_grid());
+  write_text("design.json", R"({"polylines": [
+      {"id": "a", "vertices": [[2, 2, 9], [10, 6, 9], [18, 3, 9]], "direction": [0, 0, -1]},
+      {"id": "b", "vertices": [[3, 15, 6], [15, 16, 6]], "directions": [[0, 0, -1], [0, 0, -1]]}]})");
+  for (const char* mode : {"explicit", "subdivide", "smooth", "spline", "smooth-spline"}) {
+    const CliRun r = run_cli("draw " + path("plane.xyz") + " --design " + path("design.json") + " --mode " + mode +
+                             " -o " + path("curves.obj"));
+    ASSERT_EQ(r.code, 0) << mode << "\n" << r.out;
+    std::ifstream in(path("curves.obj"));
+    std::string line;
+    int l_records = 0, v_records = 0;
+    while (std::getline(in, line)) {
+      if (line.rfind("l ", 0) == 0) ++l_records;
+      if (line.rfind("v ", 0) == 0) {
+        ++v_records;
+        double x, y, z;
+        ASSERT_EQ(std::sscanf(line.c_str(), "v %lf %lf %lf", &x, &y, &z), 3);
+        EXPECT_NEAR(z, 2.0, 0.05) << mode << ": " << line;  // on the plane
+      }
+    }
+    EXPECT_EQ(l_records, 2) << mode;
+    EXPECT_GE(v_records, 5) << mode;
+  }
+  ASSERT_EQ(run_cli("draw " + path("plane.xyz") + " --design " + path("design.json") + " -o " + path("c.json")).code, 0);
+  std::ifstream in(path("c.json"));
+  const auto json = nlohmann::json::parse(in);
+  ASSERT_EQ(json["curves"].size(), 2u);
+  EXPECT_EQ(json["curves"][0]["id"], "a");
+  EXPECT_EQ(json["curves"][1]["id"], "b");
+  EXPECT_TRUE(json["curves"][0].contains("spline"));
+}
+
+TEST_F(Cli, DrawRefusesBadDesignsAndParameters) {
+  write_text("plane.xyz", plane_grid());
+  write_text("one.json", R"({"polylines": [{"vertices": [[2, 2, 9]], "direction": [0, 0, -1]}]})");
+  CliRun r = run_cli("draw " + path("plane.xyz") + " --design " + path("one.json") + " -o " + path("c.obj"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("/polylines/0/vertices"), std::string::npos) << r.out;
+  write_text("ok.json", R"({"polylines": [{"vertices": [[2, 2, 9], [8, 2, 9]], "direction": [0, 0, -1]}]})");
+  r = run_cli("draw " + path("plane.xyz") + " --design " + path("ok.json") + " --gamma 1.5 -o " + path("c.obj"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("gamma"), std::string::npos) << r.out;
+  r = run_cli("draw " + path("plane.xyz") + " --design " + path("ok.json") + " -o " + path("c.txt"));
+  EXPECT_EQ(r.code, 2);
+  write_text("rep.json", R"({"polylines": [{"vertices": [[2, 2, 9], [2, 2, 9], [5, 5, 9]], "direction": [0, 0, -1]}]})");
+  r = run_cli("draw " + path("plane.xyz") + " --design " + path("rep.json") + " -o " + path("c.obj"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_FALSE(fs::exists(path("c.obj")));
+}
