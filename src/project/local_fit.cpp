@@ -131,6 +131,12 @@ FitStep fit_step(const std::vector<Near>& near, const Vec3d& x, const Vec3d& n) 
       s = !(std::abs(r2) < std::abs(r1)) && std::isfinite(r1) ? r1 : r2;
     }
   }
+  if (!std::isfinite(s) && std::abs(dh) > 1e-6) {
+    // The ray passes beside the fitted quadric (a cap of the outer layer of a thick cloud, seen
+    // from outside, curves away): step to the PCA plane instead; the next fit is better placed.
+    s = -h0 / dh;
+    step.quadric = false;
+  }
   step.intersects = std::isfinite(s);
   step.s = s;
   return step;
@@ -144,6 +150,8 @@ LocalFitResult fit_loop(const Ray& ray, double t_start, const LocalFitOptions& o
   else if (!ray.direction.allFinite() || !(ray.direction.norm() > 0)) msg << function << ": ray.direction is zero or not finite";
   else if (!std::isfinite(t_start)) msg << function << ": t_start=" << t_start << " is not finite";
   else if (options.neighbours < 3) msg << function << ": options.neighbours=" << options.neighbours << " must be at least 3";
+  else if (options.max_neighbours < options.neighbours) msg << function << ": options.max_neighbours=" << options.max_neighbours << " is below neighbours=" << options.neighbours;
+  else if (!(options.noise_ratio >= 0) || !std::isfinite(options.noise_ratio)) msg << function << ": options.noise_ratio=" << options.noise_ratio << " must be non-negative and finite";
   else if (options.max_iterations < 1) msg << function << ": options.max_iterations=" << options.max_iterations << " must be at least 1";
   else if (!(options.eps > 0) || !std::isfinite(options.eps)) msg << function << ": options.eps=" << options.eps << " must be positive and finite";
   if (!msg.str().empty()) throw Error(msg.str());
@@ -152,10 +160,27 @@ LocalFitResult fit_loop(const Ray& ray, double t_start, const LocalFitOptions& o
   LocalFitResult result;
   double t = t_start;
   std::vector<Near> near;
+  std::size_t k = static_cast<std::size_t>(options.neighbours);
+  bool have_previous = false;
+  double t_previous = 0, s_previous = 0;
+  std::size_t k_previous = k;
+  double radius_hint = 0;  // a radius holding at least k points around x, 0 when unknown
+  const auto k_max = static_cast<std::size_t>(options.max_neighbours);
   for (int it = 1; it <= options.max_iterations; ++it) {
     const Vec3d x = ray.origin + t * n;
-    neighbours(x, static_cast<std::size_t>(options.neighbours), near);
-    const FitStep step = fit_step(near, x, n);
+    neighbours(x, k, radius_hint, near);
+    FitStep step = fit_step(near, x, n);
+    // Thick cloud: widen the neighbourhood (only ever grows, so this ends).
+    while (step.ok && options.noise_ratio > 0 && k < k_max && near.size() == k &&
+           step.radius < options.noise_ratio * step.residual_rms) {
+      // R grows as sqrt(k) on a surface: aim at the k that satisfies the rule, at least double.
+      const double want = static_cast<double>(k) * std::pow(options.noise_ratio * step.residual_rms / step.radius, 2);
+      const std::size_t k_old = k;
+      k = std::min(k_max, std::max(2 * k, static_cast<std::size_t>(std::min(want, 1e9))));
+      radius_hint = step.radius * std::sqrt(static_cast<double>(k) / static_cast<double>(k_old)) * 1.25;
+      neighbours(x, k, radius_hint, near);
+      step = fit_step(near, x, n);
+    }
     result.iterations = it;
     result.neighbours = near.size();
     if (!step.ok) {
@@ -172,15 +197,33 @@ LocalFitResult fit_loop(const Ray& ray, double t_start, const LocalFitOptions& o
       result.t = kNaN;
       return result;
     }
+    // The fixed point of t -> t + s(t) is a root of s(t); secant steps on s converge in a few
+    // iterations where plain steps creep (s(t) is smooth, the fit's weights being continuous).
+    double move = step.s;
+    if (k != k_previous) have_previous = false;  // a wider fit is another function of t
+    k_previous = k;
+    if (have_previous && step.s != s_previous) {
+      const double secant = -step.s * (t - t_previous) / (step.s - s_previous);
+      if (std::isfinite(secant) && std::abs(secant) <= 4 * std::abs(step.s) + options.eps) move = secant;
+    }
     // A step longer than the neighbourhood would trust the fit where it has no points.
-    const double s = std::clamp(step.s, -step.radius, step.radius);
-    t += s;
-    result.t = t;
-    result.point = ray.origin + t * n;
-    if (std::abs(s) < options.eps) {
+    move = std::clamp(move, -step.radius, step.radius);
+    have_previous = true;
+    t_previous = t;
+    s_previous = step.s;
+    if (std::abs(step.s) < options.eps) {
+      // Converged: the intersection with the last fit.
+      t += step.s;
+      result.t = t;
+      result.point = ray.origin + t * n;
       result.status = LocalFitStatus::converged;
       return result;
     }
+    t += move;
+    result.t = t;
+    result.point = ray.origin + t * n;
+    // The k nearest of the new estimate lie within R + |move| of it.
+    radius_hint = step.radius + std::abs(move);
   }
   result.status = LocalFitStatus::iteration_cap;
   return result;
@@ -191,16 +234,39 @@ LocalFitResult fit_loop(const Ray& ray, double t_start, const LocalFitOptions& o
 LocalFitResult intersect_local_fit(const KdTree& tree, const Ray& ray, double t_start, const LocalFitOptions& options) {
   std::vector<std::uint32_t> idx;
   std::vector<float> d2;
+  std::vector<Neighbour> found;
   const Cloud& cloud = tree.cloud();
-  return fit_loop(ray, t_start, options, "intersect_local_fit", [&](const Vec3d& x, std::size_t k, std::vector<Near>& near) {
+  auto take = [&](const Vec3d& x, std::uint32_t i, std::vector<Near>& near) {
+    const Vec3d p = cloud.points[i].cast<double>();
+    near.push_back({(p - x).squaredNorm(), i, p});
+  };
+  return fit_loop(ray, t_start, options, "intersect_local_fit",
+                  [&](const Vec3d& x, std::size_t k, double hint, std::vector<Near>& near) {
+    near.clear();
+    // nanoflann's k-nearest result set inserts in O(k), so large k goes through a radius query
+    // (a radius known to hold k points), then the k nearest of those.
+    if (k > 64 && hint > 0 && k <= tree.size()) {
+      for (double r = hint * (1 + 1e-5) + 1e-12;; r *= 1.5) {
+        tree.radius(x.cast<float>(), static_cast<float>(r), found);
+        if (found.size() < k && found.size() < tree.size()) continue;
+        near.clear();
+        for (const Neighbour& f : found) take(x, f.index, near);
+        std::nth_element(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(k - 1), near.end(),
+                         [](const Near& a, const Near& b) { return a.dist2 < b.dist2 || (a.dist2 == b.dist2 && a.index < b.index); });
+        near.resize(k);
+        // The float query may drop points right at r; accept only a k-th distance safely inside.
+        const double kth = std::sqrt(std::max_element(near.begin(), near.end(), [](const Near& a, const Near& b) {
+                                       return a.dist2 < b.dist2;
+                                     })->dist2);
+        if (kth <= r * (1 - 1e-5)) break;
+      }
+      sort_near(near);
+      return;
+    }
     idx.resize(k);
     d2.resize(k);
-    const std::size_t found = tree.knn(x.cast<float>(), k, idx.data(), d2.data());
-    near.clear();
-    for (std::size_t i = 0; i < found; ++i) {
-      const Vec3d p = cloud.points[idx[i]].cast<double>();
-      near.push_back({(p - x).squaredNorm(), idx[i], p});
-    }
+    const std::size_t n_found = tree.knn(x.cast<float>(), k, idx.data(), d2.data());
+    for (std::size_t i = 0; i < n_found; ++i) take(x, idx[i], near);
     sort_near(near);
   });
 }
@@ -208,7 +274,8 @@ LocalFitResult intersect_local_fit(const KdTree& tree, const Ray& ray, double t_
 LocalFitResult intersect_local_fit_reference(const Cloud& cloud, const Ray& ray, double t_start,
                                              const LocalFitOptions& options) {
   std::vector<Near> all;
-  return fit_loop(ray, t_start, options, "intersect_local_fit_reference", [&](const Vec3d& x, std::size_t k, std::vector<Near>& near) {
+  return fit_loop(ray, t_start, options, "intersect_local_fit_reference",
+                  [&](const Vec3d& x, std::size_t k, double, std::vector<Near>& near) {
     all.clear();
     for (std::size_t i = 0; i < cloud.size(); ++i) {
       const Vec3d p = cloud.points[i].cast<double>();

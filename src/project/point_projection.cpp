@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <queue>
 #include <sstream>
 #include <string>
@@ -90,13 +91,48 @@ void validate(const ProjectionOptions& o, const char* fn) {
   require(o.miss_spacings > 0 && std::isfinite(o.miss_spacings), fn, "miss_spacings", o.miss_spacings,
           "must be positive and finite");
   require(o.opening >= 0 && o.opening <= 1, fn, "opening", o.opening, "must be in [0, 1]");
-  require(o.robust_h_spacings > 0 && std::isfinite(o.robust_h_spacings), fn, "robust_h_spacings",
-          o.robust_h_spacings, "must be positive and finite");
   require(o.fit.neighbours >= 3, fn, "fit.neighbours", o.fit.neighbours, "must be at least 3");
+  require(o.fit.max_neighbours >= o.fit.neighbours, fn, "fit.max_neighbours", o.fit.max_neighbours,
+          "must be at least fit.neighbours");
+  require(o.fit.noise_ratio >= 0 && std::isfinite(o.fit.noise_ratio), fn, "fit.noise_ratio", o.fit.noise_ratio,
+          "must be non-negative and finite");
   require(o.fit.max_iterations >= 1, fn, "fit.max_iterations", o.fit.max_iterations, "must be at least 1");
   require(o.method == ProjectionMethod::paper || o.method == ProjectionMethod::robust, fn, "method",
           static_cast<int>(o.method), "is not a ProjectionMethod");
 }
+
+}  // namespace
+
+double projection_weight(const Vec3d& point, const Vec3d& p, const Vec3d& unit_n, double h) {
+  return eq9_weight(eq9_q(point - p, unit_n), 1.0 / (h * h));
+}
+
+DirectedProjection directed_projection(const std::vector<Vec3d>& points, const std::vector<double>& weights,
+                                       const Ray& vertex) {
+  const char* fn = "directed_projection";
+  const Vec3d n = unit_direction(vertex, fn, "vertex");
+  if (points.size() != weights.size())
+    throw Error(std::string(fn) + ": " + std::to_string(points.size()) + " points but " + std::to_string(weights.size()) +
+                " weights");
+  DirectedProjection out;
+  Vec3d c = Vec3d::Zero();
+  for (std::size_t m = 0; m < points.size(); ++m) {
+    if (!(weights[m] >= 0) || !std::isfinite(weights[m])) {
+      std::ostringstream msg;
+      msg << fn << ": weights[" << m << "]=" << weights[m] << " is negative or not finite";
+      throw Error(msg.str());
+    }
+    if (!points[m].allFinite()) throw Error(std::string(fn) + ": points[" + std::to_string(m) + "] is not finite");
+    out.c0 += weights[m];
+    c += weights[m] * points[m];
+  }
+  if (!(out.c0 > 0)) throw Error(std::string(fn) + ": the weights sum to 0 (no points, or all weights 0)");
+  out.t = (c.dot(n) - out.c0 * vertex.origin.dot(n)) / out.c0;  // eq. 3 with |n| = 1
+  out.point = vertex.origin + out.t * n;
+  return out;
+}
+
+namespace {
 
 // What the paper's iteration returns before the miss test.
 struct PaperOutcome {
@@ -178,30 +214,23 @@ double nearest_distance_reference(const Cloud& cloud, const Vec3d& x) {
 // eq. 9 metric) are summed in bulk from their moments. Once the previous sub-cloud is small it is
 // listed and the iterations proceed exactly as in the reference.
 
-#ifdef CLOUDCURVES_PROJECTION_STATS
-}  // namespace
-long g_stat[64][4];  // per iteration: nodes visited, points exact, bulk nodes, mode
-namespace {
-#define STAT(k, i) (++g_stat[std::min(k, 63)][i])
-#else
-#define STAT(k, i) ((void)0)
-#endif
-
 constexpr std::size_t kListLimit = 2048;  // list the sub-cloud once the previous one is this small
 constexpr int kMaxConstraints = 32;       // beyond this many tree-walk iterations, list anyway
 
 struct Constraint {
   Vec3d p;        // vertex of that iteration
   double limit;   // a_m(p) >= limit keeps point m
-  double q_in;    // nodes whose q bound is below this are surely in
-  double q_out;   // nodes whose q lower bound is above this are surely out
+  double q_in;    // points with q below this are surely in
+  double q_out;   // points with q above this are surely out
+  double root_in, root_out;  // their square roots, for the node tests
 };
 
 Constraint make_constraint(const Vec3d& p, double limit, double h2) {
   // a >= limit <=> q <= h2 (1/limit - 1) in exact arithmetic; the margins cover rounding of the
   // per-point weight (relative 1e-16, absolute near q = 0) and of the bounds.
   const double q = h2 * (1.0 / limit - 1.0);
-  return {p, limit, q * (1 - 1e-9) - 1e-12 * h2, q * (1 + 1e-9) + 1e-12 * h2};
+  const double q_in = q * (1 - 1e-9) - 1e-12 * h2, q_out = q * (1 + 1e-9) + 1e-12 * h2;
+  return {p, limit, q_in, q_out, std::sqrt(std::max(0.0, q_in)), std::sqrt(q_out)};
 }
 
 // Bounds of the eq. 9 distance q(x) = (x - c)^T M (x - c), M = 2I - n n^T, over a node's ball
@@ -224,7 +253,6 @@ struct Sums {
   double a_max = -1;
   std::uint32_t max_cloud_index = std::numeric_limits<std::uint32_t>::max();
   std::uint32_t max_pos = 0;    // tree position of the maximum
-  double bulk_q_lo = kInf;      // smallest q lower bound of a node summed in bulk
 };
 
 inline void take_max(Sums& sums, double a, std::uint32_t cloud_index, std::uint32_t pos) {
@@ -252,7 +280,6 @@ class FastPaper {
         enumerate();
         listed = true;
       }
-      k_ = K;
       Sums sums = listed ? list_sums(p) : walk_sums(p);
       const double t = sums.s.dot(n_) / sums.c0;  // eq. 3: (c . n - c0 p . n) / c0 with c - c0 p = s
       const Vec3d pp = p + t * n_;
@@ -295,12 +322,16 @@ class FastPaper {
   // Classifies `node` against the constraints in `mask`: returns false if surely out; clears the
   // bits of the constraints it surely satisfies.
   bool classify(const MomentNode& node, Mask& mask) const {
+    // sqrt(q) varies by at most sqrt(2) r over the node (see node_q_bounds); compared squared.
+    const double spread = 1.4142135623730951 * node.radius * (1 + 1e-12);
     for (Mask m = mask; m != 0; m &= m - 1) {
       const int j = __builtin_ctz(m);
       const Constraint& c = constraints_[j];
-      const NodeBounds b = node_q_bounds(eq9_q(node.centroid - c.p, n_), node.radius);
-      if (b.q_lo > c.q_out) return false;
-      if (b.q_hi < c.q_in) mask &= ~(Mask(1) << j);
+      const double q = eq9_q(node.centroid - c.p, n_);
+      const double out = c.root_out + spread;
+      if (q > out * out) return false;
+      const double in = c.root_in - spread;
+      if (in > 0 && q < in * in) mask &= ~(Mask(1) << j);
     }
     return true;
   }
@@ -349,7 +380,6 @@ class FastPaper {
 
   Sums list_sums(const Vec3d& p) {
     Sums sums;
-    for (std::size_t i = 0; i < list_.size(); ++i) STAT(k_, 3);
     weights_.resize(list_.size());
     for (std::size_t i = 0; i < list_.size(); ++i) {
       const Vec3d v = pts_[list_[i]].cast<double>() - p;
@@ -386,6 +416,13 @@ class FastPaper {
 
   Sums walk_sums(const Vec3d& p) {
     Sums sums;
+    // The exact a_max first (a best-first search over O(log N) nodes): it sets this iteration's
+    // opening. A small a_max means the vertex is far from every point, the weights are nearly
+    // uniform and the limit of eq. 11 falls in the thick of them, where a tiny error in c0 moves
+    // many points across it; the opening shrinks there as a_max^(1/8), which costs little because
+    // then every node is far.
+    exact_max(p, sums);
+    const double open2 = opening2_ * std::pow(sums.a_max, 0.25);
     struct Item {
       std::uint32_t node;
       Mask mask;
@@ -396,37 +433,30 @@ class FastPaper {
     while (top > 0) {
       Item item = stack[--top];
       const MomentNode& node = nodes_[item.node];
-      STAT(k_, 0);
       if (!classify(node, item.mask)) continue;
-      if (item.mask == 0 && opening2_ > 0) {
+      if (item.mask == 0 && open2 > 0) {
         const Vec3d v = node.centroid - p;
         const double q = eq9_q(v, n_);
-        if (2.0 * node.radius * node.radius <= opening2_ * (h2_ + q)) {
+        if (2.0 * node.radius * node.radius <= open2 * (h2_ + q)) {
           bulk(node, v, q, sums);
-          STAT(k_, 2);
-          sums.bulk_q_lo = std::min(sums.bulk_q_lo, node_q_bounds(q, node.radius).q_lo);
           continue;
         }
       }
       if (node.leaf()) {
         for (std::uint32_t i = node.begin; i < node.end; ++i) {
           const Vec3d pm = pts_[i].cast<double>();
-          if (item.mask != 0) STAT(k_, 1); else STAT(k_, 3);
           if (item.mask != 0 && !passes(pm, item.mask)) continue;
           const Vec3d v = pm - p;
           const double a = eq9_weight(eq9_q(v, n_), inv_h2_);
           sums.c0 += a;
           sums.s += a * v;
           ++sums.count;
-          take_max(sums, a, idx_[i], i);
         }
       } else {
         stack[top++] = {node.right, item.mask};
         stack[top++] = {item.node + 1, item.mask};
       }
     }
-    // A bulk node might hold the largest weight: find it exactly.
-    if (sums.bulk_q_lo < kInf && eq9_weight(sums.bulk_q_lo * (1 - 1e-12), inv_h2_) >= sums.a_max) exact_max(p, sums);
     return sums;
   }
 
@@ -473,14 +503,50 @@ class FastPaper {
   std::vector<Constraint> constraints_;
   std::vector<std::uint32_t> list_;
   std::vector<double> weights_;
-  int k_ = 0;
 };
 
-double nearest_distance_fast(const KdTree& tree, const Vec3d& x) {
-  std::uint32_t index = 0;
-  float dist2 = 0;
-  if (tree.knn(x.cast<float>(), 1, &index, &dist2) == 0) return kInf;
-  return (tree.cloud().points[index].cast<double>() - x).norm();
+inline double box_dist2(const MomentNode& node, const Vec3d& x) {
+  double d2 = 0;
+  for (int d = 0; d < 3; ++d) {
+    const double gap = std::max({node.box_min[d] - x[d], x[d] - node.box_max[d], 0.0});
+    d2 += gap * gap;
+  }
+  return d2;
+}
+
+// Distance from x to its nearest cloud point, depth first with the nearer child first and exact
+// box distances for pruning (nanoflann's incremental bounds make queries from far away, such as
+// a camera's near plane, several times slower).
+double nearest_distance_fast(const MomentTree& tree, const Vec3d& x) {
+  const auto& nodes = tree.nodes();
+  const auto& pts = tree.points();
+  double best = kInf;
+  struct Item {
+    std::uint32_t node;
+    double d2;
+  };
+  Item stack[128];
+  int top = 0;
+  stack[top++] = {0, box_dist2(nodes[0], x)};
+  while (top > 0) {
+    const Item item = stack[--top];
+    if (item.d2 >= best) continue;
+    const MomentNode& node = nodes[item.node];
+    if (node.leaf()) {
+      for (std::uint32_t i = node.begin; i < node.end; ++i) best = std::min(best, (pts[i].cast<double>() - x).squaredNorm());
+      continue;
+    }
+    const std::uint32_t left = item.node + 1, right = node.right;
+    const double dl = box_dist2(nodes[left], x), dr = box_dist2(nodes[right], x);
+    if (dl <= dr) {
+      if (dr < best) stack[top++] = {right, dr};
+      stack[top++] = {left, dl};
+    } else {
+      if (dl < best) stack[top++] = {left, dl};
+      stack[top++] = {right, dr};
+    }
+  }
+  return std::sqrt(best);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -501,27 +567,67 @@ ProjectionResult finish(PaperOutcome o, double nearest, double miss_distance) {
   return r;
 }
 
+// Sphere tracing on the distance to the nearest point (1-Lipschitz): the parameter t nearest 0
+// (either direction) where the line comes within `band` of a point; nullopt if it never does
+// inside the cloud's box. A step never jumps past a point's band by more than a quarter band. The
+// band is the miss distance: a narrower one slips through the holes of a random sample (the
+// largest empty disc of uniform samples is a few mean spacings across).
+template <class Nearest>
+std::optional<double> march_to_cloud(const Vec3d& p, const Vec3d& n, const ProjectionContext& context, double band,
+                                     Nearest nearest) {
+  const MomentNode& root = context.moments().nodes()[0];  // the cloud's box, local frame
+  const Vec3d lo(root.box_min[0], root.box_min[1], root.box_min[2]), hi(root.box_max[0], root.box_max[1], root.box_max[2]);
+  std::optional<double> found;
+  for (double sign : {1.0, -1.0}) {
+    const Vec3d d = sign * n;
+    double t_end = -kInf;  // beyond this the whole box lies behind
+    for (int c = 0; c < 8; ++c) {
+      const Vec3d corner((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
+      t_end = std::max(t_end, (corner - p).dot(d) + band);
+    }
+    if (found) t_end = std::min(t_end, std::abs(*found));  // only a nearer crossing matters
+    double t = 0;
+    for (int step = 0; step < 1000 && t <= t_end; ++step) {
+      const double dist = nearest(p + t * d);
+      if (dist <= band) {
+        if (!found || t < std::abs(*found)) found = sign * t;
+        break;
+      }
+      t += std::max(dist - band, 0.25 * band);
+    }
+    if (found && *found == 0) break;
+  }
+  return found;
+}
+
 template <class Paper, class Fit, class Nearest>
-ProjectionResult project_with(const ProjectionContext& context, const ProjectionOptions& options, Paper paper, Fit fit,
-                              Nearest nearest) {
+ProjectionResult project_with(const ProjectionContext& context, const ProjectionOptions& options, const Vec3d& ray_origin,
+                              const Vec3d& ray_direction, Paper paper, Fit fit, Nearest nearest) {
   const double miss = context.miss_distance(options);
   if (options.method == ProjectionMethod::paper) {
-    const PaperOutcome o = paper(options.h);
+    const PaperOutcome o = paper(options.h, options.eps);
     return finish(o, nearest(o.point), miss);
   }
-  // Robust: the paper's iteration with weights on the cloud's scale finds the right sheet of the
-  // surface near the vertex; the local quadric fit then removes its bias (averaging over a few
-  // spacings on thin clouds, over the thickness on thick ones).
-  const double h = context.spacing() > 0 ? options.robust_h_spacings * context.spacing() : options.h;
-  const PaperOutcome start = paper(h);
-  ProjectionResult first = finish(start, nearest(start.point), miss);
-  if (first.status == ProjectionStatus::miss) return first;
+  // Robust: start where the line comes nearest the vertex within the miss distance of the cloud
+  // (the crossing nearest the vertex, either way along the line: the sheet the paper's weights
+  // favour, found without its failures from far vertices), then intersect the line with the local
+  // quadric fit, which averages a few spacings on thin clouds and the thickness on thick ones.
+  const auto t_start = march_to_cloud(ray_origin, ray_direction, context, miss, nearest);
+  if (!t_start) {
+    ProjectionResult r;  // no estimate at all: nearest_distance stays NaN
+    r.status = ProjectionStatus::miss;
+    return r;
+  }
   LocalFitOptions fo = options.fit;
   fo.eps = options.eps;
-  const LocalFitResult f = fit(start.t, fo);
-  if (f.status == LocalFitStatus::degenerate) return first;  // nothing to fit (one or collinear points)
+  const LocalFitResult f = fit(*t_start, fo);
+  if (f.status == LocalFitStatus::degenerate) {
+    // Nothing to fit (one point, or all on a line): the paper's answer.
+    const PaperOutcome o = paper(options.h, options.eps);
+    return finish(o, nearest(o.point), miss);
+  }
   PaperOutcome o;
-  o.iterations = start.iterations + f.iterations;
+  o.iterations = f.iterations;
   o.subcloud = f.neighbours;
   o.point = f.point;
   o.t = f.t;
@@ -541,10 +647,10 @@ ProjectionResult project_point(const ProjectionContext& context, const Ray& ray,
   const Vec3d n = unit_direction(ray, "project_point");
   const Ray unit_ray{ray.origin, n};
   return project_with(
-      context, options,
-      [&](double h) { return FastPaper(context.moments(), ray.origin, n, h, options.opening).run(options.eps, options.max_iterations); },
+      context, options, ray.origin, n,
+      [&](double h, double eps) { return FastPaper(context.moments(), ray.origin, n, h, options.opening).run(eps, options.max_iterations); },
       [&](double t, const LocalFitOptions& fo) { return intersect_local_fit(context.tree(), unit_ray, t, fo); },
-      [&](const Vec3d& x) { return nearest_distance_fast(context.tree(), x); });
+      [&](const Vec3d& x) { return nearest_distance_fast(context.moments(), x); });
 }
 
 ProjectionResult project_point_reference(const ProjectionContext& context, const Ray& ray, const ProjectionOptions& options) {
@@ -553,8 +659,8 @@ ProjectionResult project_point_reference(const ProjectionContext& context, const
   const Ray unit_ray{ray.origin, n};
   const Cloud& cloud = context.cloud();
   return project_with(
-      context, options,
-      [&](double h) { return paper_reference(cloud, ray.origin, n, h, options.eps, options.max_iterations); },
+      context, options, ray.origin, n,
+      [&](double h, double eps) { return paper_reference(cloud, ray.origin, n, h, eps, options.max_iterations); },
       [&](double t, const LocalFitOptions& fo) { return intersect_local_fit_reference(cloud, unit_ray, t, fo); },
       [&](const Vec3d& x) { return nearest_distance_reference(cloud, x); });
 }

@@ -12,17 +12,21 @@
 namespace cloudcurves {
 
 struct LocalFitOptions {
-  int neighbours = 48;      // k nearest points of the estimate that are fitted; >= 3 (6 for a
-                            // quadric). More averages out more noise on thick clouds (see
-                            // docs/projection.md for measured accuracy)
-  int max_iterations = 30;  // fit-intersect-move steps before giving up (status iteration_cap)
-  double eps = 1e-6;        // stop when the estimate moves less than this along the ray (units)
+  int neighbours = 32;        // k nearest points of the estimate fitted at first; >= 3 (6 for a
+                              // quadric). Enough on thin clouds (the error there is ~1e-4 spacings)
+  int max_neighbours = 1024;  // thick clouds: k doubles up to this (see noise_ratio)
+  double noise_ratio = 16;    // k doubles while the neighbourhood radius is below noise_ratio x the
+                              // fit's residual RMS: the error of the fitted surface falls as
+                              // residual / sqrt(k), and a neighbourhood not much wider than the
+                              // cloud is thick has no reliable tangent plane. 0: k stays fixed
+  int max_iterations = 30;    // fit-intersect-move steps before giving up (status iteration_cap)
+  double eps = 1e-6;          // stop when the estimate moves less than this along the ray (units)
 };
 
 enum class LocalFitStatus {
   converged,        // the estimate moved less than eps
   iteration_cap,    // max_iterations steps without converging; point is the last estimate
-  no_intersection,  // the ray does not meet the fitted surface (it runs tangent to the cloud)
+  no_intersection,  // the ray runs parallel to the fitted plane (tangent to the cloud); NaN
   degenerate,       // fewer than 3 points, or all on a line: nothing to fit; point is NaN
 };
 
@@ -39,12 +43,14 @@ struct LocalFitResult {
 };
 
 // Starting at origin + t_start * direction, repeatedly: take the k nearest points of the current
-// estimate x, fit by weighted least squares (weights (1 - d^2/R^2)^2, R just beyond the k-th
-// distance, so the fit changes continuously with x) a plane for the frame, then a quadric height
-// field w = f(u, v) over it, and move x to the intersection of the ray with that surface nearest to
-// x (steps limited to R). `direction` need not be unit (it is normalised); throws Error if it is
-// zero or not finite, if the origin or t_start is not finite, or for neighbours < 3 or
-// max_iterations < 1 or eps not positive.
+// estimate x, fit by weighted least squares (weights (1 - d^2/R^2)^2 with R the k-th distance, so
+// the fit changes continuously with x) a plane for the frame, then a quadric height field
+// w = f(u, v) over it, and move x to the intersection of the ray with that surface nearest to x
+// (with the plane where the ray passes beside the quadric; steps limited to R; secant steps once
+// two are known); k grows on thick clouds (noise_ratio). `direction` need not be unit (it is
+// normalised). Throws Error if it is zero or not finite, if the origin or t_start is not finite, or
+// for neighbours < 3, max_neighbours < neighbours, a negative noise_ratio, max_iterations < 1 or
+// eps not positive.
 LocalFitResult intersect_local_fit(const KdTree& tree, const Ray& ray, double t_start,
                                    const LocalFitOptions& options = {});
 

@@ -19,17 +19,19 @@ namespace cloudcurves {
 
 enum class ProjectionMethod {
   paper,   // SPEC A.3 exactly: eq. 9 weights with length scale h, shrinking sub-cloud
-  robust,  // the paper's iteration with h from the spacing, then a local quadric fit intersected
-           // with the ray (LocalFitOptions); more accurate on thin and on thick clouds
+  robust,  // start where the line, nearest the vertex in either direction, comes within the miss
+           // distance of a point; then intersect it with a local quadric fit of the points around
+           // the estimate, to a fixed point (LocalFitOptions). Far more accurate on thin and thick
+           // clouds, and reliable from a camera's distance
 };
 
 enum class ProjectionStatus {
-  converged,      // |pp - p| < eps (robust: the local fit's fixed point was reached)
+  converged,      // |pp - p| < eps (robust: the local fit's fixed point, within eps)
   cloud_point,    // paper: a_max == 1, p sits on cloud point k and the result is p_k
   iteration_cap,  // max_iterations without stopping; point is the last estimate (still useful)
   miss,           // the result lies farther than the miss distance from every cloud point (the
-                  // ray passes nowhere near the cloud), or (robust) the ray does not meet the
-                  // local surface; point and t are NaN
+                  // ray passes nowhere near the cloud), or (robust) the line never comes within the
+                  // miss distance of a point or runs parallel to the local surface; point and t NaN
 };
 
 const char* to_string(ProjectionStatus status);
@@ -47,28 +49,44 @@ struct ProjectionOptions {
   double miss_spacings = 5;   // a result on a sampled surface is almost never (odds ~1e-8 for
                               // uniform samples) farther than 5 mean spacings from every point
   double opening = 0.25;      // fast path only: a node of radius r whose centroid has eq. 9 distance
-                              // q is summed in bulk (second-order moments) when
-                              // sqrt(2) r <= opening * sqrt(h^2 + q); 0 sums every point exactly
-  // Robust method:
-  double robust_h_spacings = 4;  // h of the first stage = this * the context's spacing (so the
-                                 // weights follow the cloud's scale, not the millimetre)
-  LocalFitOptions fit;           // second stage; fit.eps is replaced by eps
+                              // q is summed in bulk (second-order moments) when sqrt(2) r <=
+                              // opening * a_max^(1/8) * sqrt(h^2 + q); 0 sums every point exactly
+  LocalFitOptions fit;        // robust method's fit; fit.eps is replaced by eps
 };
 
 struct ProjectionResult {
   Vec3d point = Vec3d::Constant(std::numeric_limits<double>::quiet_NaN());  // pp; NaN for a miss
   double t = std::numeric_limits<double>::quiet_NaN();  // pp = p + t * n / |n| (cloud_point: the
                                                         // cloud point's parameter along the ray)
-  int iterations = 0;             // paper iterations (robust: paper stage + fit steps)
+  int iterations = 0;             // paper iterations (robust: fit steps)
   std::size_t subcloud_size = 0;  // points in the last sub-cloud (robust: in the last fit)
   double nearest_distance = std::numeric_limits<double>::quiet_NaN();  // from the result (before
-                                  // a miss blanked it) to its nearest cloud point: the miss test
+                                  // a miss blanked it) to its nearest cloud point: the miss test;
+                                  // NaN if there was none (robust: the line never came near)
   ProjectionStatus status = ProjectionStatus::miss;
 };
 
+// SPEC A.2, eq. 9 with length scale h: the weight of cloud point `point` for the vertex
+// <p, n>, 1 / (1 + (|point - p|^2 + |(point - p) x n|^2) / h^2), in (0, 1]. `unit_n` must be unit
+// (not checked: this is the inner loop); h > 0 (not checked).
+double projection_weight(const Vec3d& point, const Vec3d& p, const Vec3d& unit_n, double h);
+
+struct DirectedProjection {
+  Vec3d point = Vec3d::Zero();  // pp = p + t n / |n|
+  double t = 0;
+  double c0 = 0;                // sum of the weights (eq. 4)
+};
+
+// SPEC A.1, eqs. 3-4: the point of the line <vertex.origin, vertex.direction> minimising
+// sum_m w_m |pp - p_m|^2, i.e. the orthogonal projection of the weighted centroid onto the line.
+// The direction need not be unit (it is normalised). Throws Error for a zero or non-finite
+// direction or origin, a size mismatch, a negative or non-finite weight, or weights summing to 0.
+DirectedProjection directed_projection(const std::vector<Vec3d>& points, const std::vector<double>& weights,
+                                       const Ray& vertex);
+
 struct ProjectionContextOptions {
-  double spacing = 0;   // mean point spacing (cloud units) for the miss test and the robust h;
-                        // 0: mean_spacing() of the k-d tree (h for a one-point cloud)
+  double spacing = 0;   // mean point spacing (cloud units) for the miss test; 0: mean_spacing()
+                        // of the k-d tree (0 for one point: the miss distance is then h)
   MomentTreeOptions tree;
 };
 
@@ -117,7 +135,7 @@ std::vector<ProjectionResult> project_points(const ProjectionContext& context, c
 
 // The plain O(N)-per-iteration implementation of the same methods (straight loops over the
 // cloud, double accumulation, brute-force nearest points): the ground truth the fast path is
-// tested against. Uses only context.cloud() and context.spacing(); options.opening is ignored.
+// tested against. Uses only context.cloud(), its spacing and its box; options.opening is ignored.
 ProjectionResult project_point_reference(const ProjectionContext& context, const Ray& ray,
                                          const ProjectionOptions& options = {});
 
