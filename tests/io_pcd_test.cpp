@@ -4,6 +4,8 @@
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/io/cloud_io.h>
 #include <gtest/gtest.h>
+
+#include "support/temp_dir.h"
 #include <liblzf/lzf.h>
 
 #include <sys/resource.h>
@@ -22,25 +24,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::random_device rd;
-    path_ = fs::temp_directory_path() /
-            ("cloudcurves_" + std::string(info->test_suite_name()) + "_" + info->name() + "_" + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-  std::size_t entries() const { return static_cast<std::size_t>(std::distance(fs::directory_iterator(path_), {})); }
-
- private:
-  fs::path path_;
-};
+using test::TempDir;
 
 ReadResult read_pcd(const std::string& data, const ReadOptions& options = {}) {
   std::istringstream in(data, std::ios::binary);
@@ -238,7 +222,7 @@ TEST(PcdReader, HeaderWithoutTypeCountOrPointsAndCrLf) {
 
 TEST(PcdReader, ReadsFromAFile) {
   TempDir dir;
-  const std::string path = dir.file("scan.pcd");
+  const std::string path = dir.path("scan.pcd");
   std::ofstream(path, std::ios::binary) << header(kXyz, 1, 1, "ascii") << "7 8 9\n";
   const auto r = read_cloud(path);
   EXPECT_EQ(r.cloud.points[0], Vec3f(7, 8, 9));
@@ -452,7 +436,7 @@ TEST(PcdWriter, FieldNamesAreMadeSafe) {
 
 TEST(PcdWriter, MissingFolderThrowsAndLeavesNothing) {
   TempDir dir;
-  const std::string path = dir.file("missing/out.pcd");
+  const std::string path = dir.path("missing/out.pcd");
   try {
     write_cloud(path, sample_cloud(3, false, false, false));
     ADD_FAILURE() << "no error";
@@ -460,12 +444,12 @@ TEST(PcdWriter, MissingFolderThrowsAndLeavesNothing) {
     EXPECT_HAS(e.what(), path);
   }
   EXPECT_FALSE(fs::exists(path));
-  EXPECT_EQ(dir.entries(), 0u);
+  EXPECT_EQ(dir.file_count(), 0u);
 }
 
 TEST(PcdWriter, FailedWriteLeavesNoPartialFile) {
   TempDir dir;
-  const std::string path = dir.file("big.pcd");
+  const std::string path = dir.path("big.pcd");
   rlimit old{};
   ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &old), 0);
   auto* previous = std::signal(SIGXFSZ, SIG_IGN);
@@ -482,13 +466,13 @@ TEST(PcdWriter, FailedWriteLeavesNoPartialFile) {
   setrlimit(RLIMIT_FSIZE, &old);
   std::signal(SIGXFSZ, previous);
   EXPECT_TRUE(threw);
-  EXPECT_EQ(dir.entries(), 0u);
+  EXPECT_EQ(dir.file_count(), 0u);
 }
 
 TEST(PcdWriter, LargeFileRoundTrip) {
   TempDir dir;
   const Cloud c = sample_cloud(150000, true, true, true);
-  const std::string path = dir.file("large.pcd");
+  const std::string path = dir.path("large.pcd");
   write_cloud(path, c);
   expect_same(c, read_cloud(path).cloud);
   WriteOptions o;

@@ -4,6 +4,8 @@
 #include <cloudcurves/io/cloud_io.h>
 #include <gtest/gtest.h>
 
+#include "support/temp_dir.h"
+
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -23,25 +25,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // A folder of its own for each test, removed afterwards.
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::random_device rd;
-    path_ = fs::temp_directory_path() /
-            ("cloudcurves_" + std::string(info->test_suite_name()) + "_" + info->name() + "_" + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-  std::size_t entries() const { return static_cast<std::size_t>(std::distance(fs::directory_iterator(path_), {})); }
-
- private:
-  fs::path path_;
-};
+using test::TempDir;
 
 ReadResult read_ply(const std::string& data, const ReadOptions& options = {}) {
   std::istringstream in(data, std::ios::binary);
@@ -361,7 +345,7 @@ TEST(PlyReader, ExtraAsciiValuesWarnOnce) {
 
 TEST(PlyReader, ReadsFromAFile) {
   TempDir dir;
-  const std::string path = dir.file("scan.PLY");
+  const std::string path = dir.path("scan.PLY");
   std::ofstream(path, std::ios::binary) << header("ascii", kXyzFloat) << "1 2 3\n4 5 6\n7 8 9\n";
   const auto r = read_cloud(path);
   EXPECT_EQ(r.cloud.points[2], Vec3f(7, 8, 9));
@@ -677,7 +661,7 @@ TEST(PlyWriter, RestoresSourceOrderToAFile) {
   Cloud c;
   c.points = {Vec3f(2, 0, 0), Vec3f(0, 0, 0), Vec3f(1, 0, 0)};
   c.input_order = {2, 0, 1};
-  const std::string path = dir.file("o.ply");
+  const std::string path = dir.path("o.ply");
   write_cloud(path, c);
   const auto r = read_cloud(path);
   EXPECT_EQ(r.cloud.points, (std::vector<Vec3f>{Vec3f(0, 0, 0), Vec3f(1, 0, 0), Vec3f(2, 0, 0)}));
@@ -685,7 +669,7 @@ TEST(PlyWriter, RestoresSourceOrderToAFile) {
 
 TEST(PlyWriter, MissingFolderThrowsAndLeavesNothing) {
   TempDir dir;
-  const std::string path = dir.file("no/such/folder/out.ply");
+  const std::string path = dir.path("no/such/folder/out.ply");
   try {
     write_cloud(path, sample_cloud(3, false, false, false));
     ADD_FAILURE() << "no error";
@@ -693,14 +677,14 @@ TEST(PlyWriter, MissingFolderThrowsAndLeavesNothing) {
     EXPECT_HAS(e.what(), path);
   }
   EXPECT_FALSE(fs::exists(path));
-  EXPECT_EQ(dir.entries(), 0u);
+  EXPECT_EQ(dir.file_count(), 0u);
 }
 
 // A write that fails half way (here: the file size limit, as a full disk would) leaves neither a
 // partial file nor a temporary, and an existing file keeps its content.
 TEST(PlyWriter, FailedWriteLeavesNoPartialFile) {
   TempDir dir;
-  const std::string path = dir.file("big.ply");
+  const std::string path = dir.path("big.ply");
   std::ofstream(path) << "old";
   rlimit old{};
   ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &old), 0);
@@ -718,7 +702,7 @@ TEST(PlyWriter, FailedWriteLeavesNoPartialFile) {
   setrlimit(RLIMIT_FSIZE, &old);
   std::signal(SIGXFSZ, previous);
   EXPECT_TRUE(threw);
-  EXPECT_EQ(dir.entries(), 1u);
+  EXPECT_EQ(dir.file_count(), 1u);
   std::ifstream in(path);
   std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_EQ(content, "old");
@@ -727,7 +711,7 @@ TEST(PlyWriter, FailedWriteLeavesNoPartialFile) {
 TEST(PlyWriter, WritesAndReadsLargeBinaryExactly) {
   TempDir dir;
   const Cloud c = sample_cloud(200000, true, true, true);
-  const std::string path = dir.file("large.ply");
+  const std::string path = dir.path("large.ply");
   write_cloud(path, c);
   const std::size_t record = 12 + 12 + 3 + 8;
   EXPECT_GT(fs::file_size(path), 200000 * record);

@@ -1,7 +1,9 @@
 // `cloudcurves sample SHAPE -o OUT`: the built-in sample clouds (deterministic by seed), so the
 // demo and tests need no download.
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/io/mesh_io.h>
 #include <cloudcurves/sample/bspline_patch.h>
+#include <cloudcurves/sample/mesh_sampler.h>
 #include <cloudcurves/sample/shoe_last.h>
 #include <cloudcurves/sample/stone_tool.h>
 
@@ -17,6 +19,7 @@ namespace {
 struct SampleCommandOptions {
   std::string shape;
   std::string out;
+  std::string mesh;  // shape "mesh": the OFF or OBJ file to sample
   std::size_t points = 200000;
   std::uint64_t seed = 1;
   double noise = 0;
@@ -33,11 +36,16 @@ Cloud make_sample(const SampleCommandOptions& o) {
   if (o.shape == "patch") return sample::sample_bspline_patch(s);
   if (o.shape == "last") return sample::sample_shoe_last(s);
   if (o.shape == "stone") return sample::sample_stone_tool(sample::make_stone_tool(o.seed), s);
+  if (o.shape == "mesh") {
+    if (o.mesh.empty()) throw Error("sample mesh: --mesh FILE.off|FILE.obj is required");
+    return sample::sample_mesh(read_triangle_mesh(o.mesh), s);
+  }
   throw Error("sample: unknown shape '" + o.shape + "'");
 }
 
 int run_sample(const SampleCommandOptions& o, const GlobalOptions& global) {
   format_for_path(o.out);  // refuse a bad extension before the work
+  if (o.shape != "mesh" && !o.mesh.empty()) throw Error("sample " + o.shape + ": --mesh is only for SHAPE mesh");
   const Cloud cloud = make_sample(o);
   WriteOptions w;
   w.ascii = o.ascii;
@@ -50,18 +58,20 @@ int run_sample(const SampleCommandOptions& o, const GlobalOptions& global) {
 
 Command add_sample_command(CLI::App& app, const GlobalOptions& global) {
   auto options = std::make_shared<SampleCommandOptions>();
-  CLI::App* sub = app.add_subcommand("sample", "Write a built-in sample cloud (units: mm)");
+  CLI::App* sub = app.add_subcommand("sample", "Write a built-in sample cloud (units: mm), or sample a mesh");
   sub->add_option("SHAPE", options->shape,
                   "patch: the Azariadis-Sapidis B-spline test surface (246 x 38 x 102); "
-                  "last: a shoe-last-like closed surface; stone: a synthetic knapped stone tool")
+                  "last: a shoe-last-like closed surface; stone: a synthetic knapped stone tool; "
+                  "mesh: uniform by area over the triangles of --mesh (an OFF or OBJ file, its units)")
       ->required()
-      ->check(CLI::IsMember({"patch", "last", "stone"}));
+      ->check(CLI::IsMember({"patch", "last", "stone", "mesh"}));
   sub->add_option("-o,--output", options->out, "Output cloud (any supported extension)")->required();
   sub->add_option("-n,--points", options->points, "Number of points")->check(CLI::Range(std::size_t{1}, std::size_t{100000000}))->capture_default_str();
   sub->add_option("--seed", options->seed, "Random seed")->capture_default_str();
   sub->add_option("--noise", options->noise, "Move each point along the normal by noise * U[-1, 1] (mm)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  sub->add_option("--mesh", options->mesh, "The mesh for SHAPE mesh (OFF or OBJ faces)");
   sub->add_flag("--with-normals", options->normals, "Store the exact surface normals");
   sub->add_flag("--ascii", options->ascii, "PLY/PCD: write ascii instead of binary");
   return {sub, [options, &global] { return run_sample(*options, global); }};

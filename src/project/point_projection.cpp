@@ -4,6 +4,7 @@
 
 #include <cloudcurves/core/error.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -567,17 +568,93 @@ ProjectionResult finish(PaperOutcome o, double nearest, double miss_distance) {
   return r;
 }
 
-// Sphere tracing on the distance to the nearest point (1-Lipschitz): the parameter t nearest 0
-// (either direction) where the line comes within `band` of a point; nullopt if it never does
-// inside the cloud's box. A step never jumps past a point's band by more than a quarter band. The
-// band is the miss distance: a narrower one slips through the holes of a random sample (the
-// largest empty disc of uniform samples is a few mean spacings across).
+// Where the line first meets the cloud, each way from the vertex, by sphere tracing on the
+// distance to the nearest point (1-Lipschitz, so a step of dist - target never passes within
+// target of a point). Entering the `band` (the miss distance) only says a point is near; the
+// trace goes on inside it to the line's closest approach to the cloud. An approach within `tight`
+// (a crossing: the line pierces the sampled surface) ends the search that way; a wider one (the
+// line grazes an edge or passes a sheet nearby) is kept as a fallback and the trace goes on, so a
+// surface behind an edge is still found. The band is wide because random samples have holes a
+// few spacings across; `tight` is small enough that a nearby sheet the line does not cross loses
+// to the one it does.
+struct CloudApproach {
+  double t = 0;           // signed parameter along the line
+  double distance = 0;    // from the line's point there to the nearest cloud point
+  bool crossing = false;  // the line pierces the sampled surface there
+};
+
+template <class Nearest, class Pierces>
+std::optional<CloudApproach> trace_one_way(const Vec3d& p, const Vec3d& d, double t_end, double band, double tight,
+                                           Nearest nearest, Pierces pierces) {
+  std::optional<CloudApproach> graze;
+  double t = 0;
+  int steps = 0;
+  while (t <= t_end && steps++ < 2000) {
+    double dist = nearest(p + t * d);
+    if (dist > band) {
+      t += std::max(dist - band, 0.25 * band);
+      continue;
+    }
+    // Inside the band: follow the distance down to its minimum along the line.
+    CloudApproach best{t, dist};
+    while (steps++ < 2000 && dist <= band && t <= t_end + band) {
+      if (dist <= tight) {
+        // A crossing: on to the closest approach, where the fit starts.
+        for (int k = 0; k < 64 && steps++ < 2000; ++k) {
+          const double next_t = t + std::max(0.5 * dist, 0.05 * tight);
+          const double next = nearest(p + next_t * d);
+          if (next >= dist) break;
+          t = next_t;
+          dist = next;
+        }
+        return CloudApproach{t, dist, true};
+      }
+      t += std::max(dist - tight, 0.25 * tight);
+      dist = nearest(p + t * d);
+      if (dist < best.distance) best = {t, dist};
+      if (dist > best.distance + tight) break;  // moving away: that was the closest approach
+    }
+    // A wide approach is still a crossing when the line passes through the local tangent plane
+    // there: a hole in the sample, not a sheet beside the line.
+    if (pierces(p + best.t * d, d)) return CloudApproach{best.t, best.distance, true};
+    if (!graze || best.distance < graze->distance) graze = best;
+  }
+  return graze;
+}
+
+// The approach nearest the vertex, either way along the line: a crossing beats a graze; among
+// equals the smaller |t| wins (the sheet the paper's weights favour). nullopt if the line never
+// comes within the band inside the cloud's box.
 template <class Nearest>
 std::optional<double> march_to_cloud(const Vec3d& p, const Vec3d& n, const ProjectionContext& context, double band,
                                      Nearest nearest) {
   const MomentNode& root = context.moments().nodes()[0];  // the cloud's box, local frame
   const Vec3d lo(root.box_min[0], root.box_min[1], root.box_min[2]), hi(root.box_max[0], root.box_max[1], root.box_max[2]);
-  std::optional<double> found;
+  const double spacing = context.spacing();
+  const double tight = spacing > 0 ? std::min(band, 2.0 * spacing) : band;
+  // The PCA plane of the 16 points nearest x: does the line cross it within their radius?
+  const auto pierces = [&](const Vec3d& x, const Vec3d& d) {
+    std::uint32_t index[16];
+    float dist2[16];
+    const std::size_t k = context.tree().knn(x.cast<float>(), 16, index, dist2);
+    if (k < 3) return false;
+    const Cloud& cloud = context.cloud();
+    Vec3d mean = Vec3d::Zero();
+    for (std::size_t i = 0; i < k; ++i) mean += cloud.points[index[i]].cast<double>();
+    mean /= static_cast<double>(k);
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (std::size_t i = 0; i < k; ++i) {
+      const Vec3d v = cloud.points[index[i]].cast<double>() - mean;
+      cov += v * v.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+    const Vec3d normal = eig.eigenvectors().col(0);
+    const double along = d.dot(normal);
+    if (std::abs(along) < 0.1) return false;  // nearly parallel: a graze
+    const Vec3d hit = x + ((mean - x).dot(normal) / along) * d;
+    return (hit - mean).norm() <= std::sqrt(static_cast<double>(dist2[k - 1]));
+  };
+  std::optional<CloudApproach> chosen;
   for (double sign : {1.0, -1.0}) {
     const Vec3d d = sign * n;
     double t_end = -kInf;  // beyond this the whole box lies behind
@@ -585,19 +662,17 @@ std::optional<double> march_to_cloud(const Vec3d& p, const Vec3d& n, const Proje
       const Vec3d corner((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
       t_end = std::max(t_end, (corner - p).dot(d) + band);
     }
-    if (found) t_end = std::min(t_end, std::abs(*found));  // only a nearer crossing matters
-    double t = 0;
-    for (int step = 0; step < 1000 && t <= t_end; ++step) {
-      const double dist = nearest(p + t * d);
-      if (dist <= band) {
-        if (!found || t < std::abs(*found)) found = sign * t;
-        break;
-      }
-      t += std::max(dist - band, 0.25 * band);
-    }
-    if (found && *found == 0) break;
+    if (chosen && chosen->crossing) t_end = std::min(t_end, std::abs(chosen->t));  // only nearer matters
+    auto found = trace_one_way(p, d, t_end, band, tight, nearest, pierces);
+    if (!found) continue;
+    found->t *= sign;
+    if (!chosen || (found->crossing && !chosen->crossing) ||
+        (found->crossing == chosen->crossing && std::abs(found->t) < std::abs(chosen->t)))
+      chosen = found;
+    if (chosen->t == 0 && chosen->crossing) break;
   }
-  return found;
+  if (!chosen) return std::nullopt;
+  return chosen->t;
 }
 
 template <class Paper, class Fit, class Nearest>
@@ -620,7 +695,22 @@ ProjectionResult project_with(const ProjectionContext& context, const Projection
   }
   LocalFitOptions fo = options.fit;
   fo.eps = options.eps;
-  const LocalFitResult f = fit(*t_start, fo);
+  LocalFitResult f = fit(*t_start, fo);
+  // On coarse or strongly curved scans a quadric over k points can lead the iteration away from
+  // the crossing the march found (to another sheet, or around in circles until the cap). A result
+  // far from the crossing, beyond what the cloud's thickness explains, is refitted with a smaller
+  // neighbourhood; the better-behaved of the two is kept.
+  const auto strays = [&](const LocalFitResult& g) {
+    const double reach = std::max(4 * context.spacing(), 6 * g.residual_rms);
+    return g.status == LocalFitStatus::iteration_cap ||
+           (g.status == LocalFitStatus::converged && !(std::abs(g.t - *t_start) <= reach));
+  };
+  if (strays(f) && fo.neighbours > 8) {
+    LocalFitOptions small = fo;
+    small.neighbours = std::max(8, fo.neighbours / 3);
+    const LocalFitResult g = fit(*t_start, small);
+    if (!strays(g) && g.status == LocalFitStatus::converged) f = g;
+  }
   if (f.status == LocalFitStatus::degenerate) {
     // Nothing to fit (one point, or all on a line): the paper's answer.
     const PaperOutcome o = paper(options.h, options.eps);
