@@ -3,7 +3,8 @@
 set -euo pipefail
 packages=(build-essential cmake g++ clang libclang-rt-14-dev pkg-config
   libeigen3-dev libnanoflann-dev libcli11-dev nlohmann-json3-dev liblzf-dev
-  libgtest-dev libgmock-dev libbenchmark-dev)
+  libgtest-dev libgmock-dev libbenchmark-dev
+  python3-ezdxf librsvg2-bin)  # independent readers the tests check our DXF and SVG with
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

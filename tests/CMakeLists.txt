@@ -11,3 +11,10 @@ gtest_discover_tests(cloudcurves_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 3
 if(TARGET cloudcurves_cli)
   add_dependencies(cloudcurves_tests cloudcurves_cli)
 endif()
+
+# Outputs read back by independent tools (ezdxf, librsvg): a shell test per set.
+if(TARGET cloudcurves_cli)
+  add_test(NAME External.CurvesInOtherTools
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/external/curves_in_other_tools.sh $<TARGET_FILE:cloudcurves_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(External.CurvesInOtherTools PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()

@@ -147,7 +147,7 @@ void write_dxf(std::ostream& out, const std::vector<ExportedCurve>& curves) {
   char buf[96];
   auto group = [&](int code, const std::string& value) { out << code << '\n' << value << '\n'; };
   auto coord = [&](int code, double v) {
-    std::snprintf(buf, sizeof buf, "%.10g", v);
+    std::snprintf(buf, sizeof buf, "%.12g", v);  // 1e-6 at 1e6 (georeferenced) coordinates
     group(code, buf);
   };
   group(0, "SECTION");
