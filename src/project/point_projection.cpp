@@ -761,8 +761,11 @@ std::vector<ProjectionResult> project_points(const ProjectionContext& context, c
   for (std::size_t i = 0; i < rays.size(); ++i) unit_direction(rays[i], "project_points", "rays[" + std::to_string(i) + "]");
   std::vector<ProjectionResult> results(rays.size());
   const auto count = static_cast<std::int64_t>(rays.size());
-  // Each projection is sequential and deterministic, written to its own slot.
-#pragma omp parallel for schedule(dynamic, 8)
+  // Each projection is sequential and deterministic, written to its own slot. A projection costs
+  // about 20 microseconds, so small batches (Definition 3 projects a few midpoints per level) run
+  // on the calling thread: a parallel region's start and barrier cost more than that as soon as
+  // the cores are shared with other work.
+#pragma omp parallel for schedule(dynamic, 8) if (count >= 64)
   for (std::int64_t i = 0; i < count; ++i) results[i] = project_point(context, rays[i], options);
   return results;
 }
