@@ -235,3 +235,40 @@ TEST_F(Cli, DrawRefusesBadDesignsAndParameters) {
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_FALSE(fs::exists(path("c.obj")));
 }
+
+TEST_F(Cli, ProjectAndDrawOnEmptyOnePointAndFarClouds) {
+  write_text("empty.xyz", "");
+  write_text("one.xyz", "1 2 3\n");
+  write_text("plane.xyz", plane_grid());
+  write_text("rays.json", R"({"rays": [{"p": [1, 2, 10], "n": [0, 0, -1]}, {"p": [5, 5, 10], "n": [0, 0, -1]}]})");
+  write_text("design.json", R"({"polylines": [{"vertices": [[1, 2, 9], [2, 2, 9]], "direction": [0, 0, -1]}]})");
+  write_text("far.json", R"({"polylines": [{"vertices": [[100, 100, 9], [110, 100, 9]], "direction": [0, 0, -1]}]})");
+  // An empty cloud is refused by name.
+  CliRun r = run_cli("project " + path("empty.xyz") + " --rays " + path("rays.json") + " -o " + path("o.json"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("no points"), std::string::npos) << r.out;
+  // One point: a ray through it lands on it, the other misses (SPEC A.3 on a one-point cloud).
+  r = run_cli("project " + path("one.xyz") + " --rays " + path("rays.json") + " -o " + path("o.json"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(path("o.json"));
+  const auto json = nlohmann::json::parse(in);
+  EXPECT_EQ(json["points"][0]["status"], "converged");
+  EXPECT_NEAR(json["points"][0]["p"][2].get<double>(), 3.0, 1e-9);
+  EXPECT_EQ(json["points"][1]["status"], "miss");
+  // Drawing needs a spacing: a one-point cloud is a clear error, not a parameter complaint.
+  r = run_cli("draw " + path("one.xyz") + " --design " + path("design.json") + " -o " + path("c.obj"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("no point spacing"), std::string::npos) << r.out;
+  // A design nowhere near the cloud: the curve misses, named by its JSON path; nothing written.
+  r = run_cli("draw " + path("plane.xyz") + " --design " + path("far.json") + " -o " + path("c.obj"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("/polylines/0"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("misses the cloud"), std::string::npos) << r.out;
+  // JSON has no NaN: a NaN token is invalid JSON, with its byte offset.
+  write_text("nan.json", R"({"rays": [{"p": [1, 2, NaN], "n": [0, 0, -1]}]})");
+  r = run_cli("project " + path("plane.xyz") + " --rays " + path("nan.json") + " -o " + path("o2.json"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("invalid JSON"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(path("c.obj")));
+  EXPECT_FALSE(fs::exists(path("o2.json")));
+}

@@ -431,6 +431,11 @@ DrawnCurve failed_curve(DrawnCurve out, std::size_t vertices) {
 DrawnCurve draw_curve(const ProjectionContext& context, const DesignPolyline& design, const DrawOptions& options) {
   const std::vector<Vec3d> directions = validate_design(design);
   validate_options(options);
+  // Every length of the drawing is a multiple of the spacing: a cloud without one (a single point,
+  // or one point repeated) has nothing to draw on.
+  if (!(context.spacing() > 0))
+    throw Error("draw_curve: the cloud has no point spacing (" + std::to_string(context.cloud().size()) +
+                " points, all at one place): curves need a sampled surface");
 
   DrawnCurve out;
   out.mode = options.mode;
