@@ -1,0 +1,80 @@
+#pragma once
+// Feature lines for illustration, end to end (SPEC B.5-B.8): potential feature points, directional
+// growing, cleaning, closing open ends, sharp edges, junctions, B-spline smoothing.
+#include <cloudcurves/core/progress.h>
+#include <cloudcurves/features/feature_graph.h>
+#include <cloudcurves/features/feature_points.h>
+#include <cloudcurves/features/line_growing.h>
+#include <cloudcurves/index/kdtree.h>
+#include <cloudcurves/spline/bspline.h>
+
+#include <string>
+#include <vector>
+
+namespace cloudcurves {
+
+enum class JunctionRule {
+  split,     // SPEC B.8 as written: every junction ends every branch
+  continue_  // beyond the paper (B.7.3): at a junction the two branches that continue each other
+             // (within junction_angle_deg of a straight line) are one line, drawn smooth through
+             // it, as the outline of the scar removed last; the third ends on it
+};
+
+struct FeatureLineOptions {
+  double sigma = 0;                  // SPEC B.5 threshold, 1/length; 0: automatic (see automatic_sigma)
+  AutomaticSigmaOptions automatic;
+  std::string axes = "xy";           // SPEC B.6: the paper's tools were thin, so X and Y only
+  double slice_spacings = 2;         // d = this x the mean spacing (SPEC B.6)
+  double max_axis_angle_deg = 60;    // SPEC B.6: pi/3
+  double min_line_spacings = 15;     // lines shorter than this x spacing are removed (SPEC B.6)
+  double min_branch_spacings = 8;    // branches from a free end to a junction shorter than this go
+  double thin_radius_slices = 1.5;   // parallel paths closer than this x d merge into one
+  double min_cycle_slices = 20;      // cycles shorter than this x d are broken (ladders between
+                                     // parallel paths); scar outlines are far longer
+  double junction_merge_slices = 5;  // junctions joined by a link shorter than this x d are one
+  bool close_open_ends = true;       // SPEC B.7.1
+  double close_step_slices = 1;      // step along the end tangent: this x d
+  double close_max_slices = 20;      // give up after extending this far (x d); the end stays open
+  double sharp = 0;                  // SPEC B.7.2 threshold on K(l), 1/length; 0: 2 x sigma
+  JunctionRule junctions = JunctionRule::continue_;
+  double junction_angle_deg = 35;    // how far from straight two continuing branches may bend
+  double points_per_control = 4;     // SPEC B.8: line points per B-spline control point
+};
+
+struct FeatureLine {
+  FeatureType type = FeatureType::ridge;
+  bool sharp = false;                 // K(l) above the sharp threshold: drawn thick
+  bool closed = false;                // a loop
+  double mean_curvature = 0;          // K(l) of SPEC B.7.2: mean |kappa| over the line's points
+  std::vector<std::uint32_t> points;  // cloud point indices, in order (extensions included)
+  std::vector<Vec3d> polyline;        // the smoothed line, evaluated (local frame)
+  BSplineCurve spline;                // cubic least-squares fit, ends interpolated (local frame)
+  int junction_ends = 0;              // ends of this line on a junction (0, 1 or 2)
+};
+
+struct FeatureLineReport {
+  double sigma = 0, sharp = 0, spacing = 0, slice = 0;
+  bool automatic_sigma = false;
+  SigmaChoice sigma_choice;            // when automatic
+  std::size_t ridge_points = 0, valley_points = 0;
+  std::size_t closed_ends = 0, open_ends = 0;  // SPEC B.7.1 results
+  std::size_t junctions = 0, continued_junctions = 0;
+  double seconds_growing = 0, seconds_cleaning = 0, seconds_modification = 0, seconds_smoothing = 0;
+};
+
+struct FeatureLines {
+  std::vector<FeatureLine> lines;  // ridges first, then valleys; each in a deterministic order
+  FeatureLineReport report;
+};
+
+// Runs SPEC B.5-B.8 on per-point estimates. `tree` is over the cloud whose points are
+// input.positions (its nearest points snap the closing extensions); `spacing` is its mean spacing
+// (every length default is a multiple of it). An empty result (a plane, a sphere) is valid.
+// Parallel where it pays; the result does not depend on the thread count. Throws Error for bad
+// options or inputs; progress stages "growing", "cleaning", "closing", "smoothing".
+FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree, double spacing,
+                                   const FeatureLineOptions& options = {}, const ProgressFn& progress = {});
+
+void validate(const FeatureLineOptions& options, const char* function);
+
+}  // namespace cloudcurves

@@ -1,0 +1,326 @@
+// SPEC B.5-B.8 in order: feature points, growing, cleaning (thin + prune), closing, then lines
+// assembled from branches (with the junction rule), classified sharp or not, and smoothed.
+#include <cloudcurves/features/feature_lines.h>
+
+#include <cloudcurves/core/error.h>
+#include <cloudcurves/features/line_closing.h>
+#include <cloudcurves/spline/fit.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <string>
+
+namespace cloudcurves {
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The unit direction in which a branch leaves its point `at_start ? first : last`, from the
+// points within `reach` of it along the branch.
+Vec3d leaving_direction(const GraphBranch& b, bool at_start, const std::vector<Vec3f>& positions, double reach) {
+  const std::size_t n = b.points.size();
+  auto point = [&](std::size_t k) { return positions[b.points[at_start ? k : n - 1 - k]].cast<double>(); };
+  const Vec3d origin = point(0);
+  Vec3d far = point(1);
+  for (std::size_t k = 1; k < n; ++k) {
+    far = point(k);
+    if ((far - origin).norm() >= reach) break;
+  }
+  const Vec3d d = far - origin;
+  return d.norm() > 0 ? Vec3d(d.normalized()) : Vec3d::Zero();
+}
+
+// One output line: branches chained through junctions where they continue each other.
+struct Chain {
+  std::vector<std::uint32_t> points;
+  bool closed = false;
+  int junction_ends = 0;
+};
+
+std::vector<Chain> assemble(const FeatureGraph& graph, const std::vector<Vec3f>& positions, const FeatureLineOptions& o,
+                            double slice, FeatureLineReport& report) {
+  const std::vector<GraphBranch> all = branches(graph);
+  const std::vector<std::uint32_t> degree = degrees(graph);
+  // Branch ends at each junction.
+  struct End {
+    std::size_t branch;
+    bool at_start;
+  };
+  std::map<std::uint32_t, std::vector<End>> at_junction;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (all[i].closed) continue;
+    if (all[i].end_degree[0] >= 3) at_junction[all[i].points.front()].push_back({i, true});
+    if (all[i].end_degree[1] >= 3) at_junction[all[i].points.back()].push_back({i, false});
+  }
+  report.junctions += at_junction.size();
+  // partner[(branch, end)] = the (branch, end) it continues through the junction.
+  std::map<std::pair<std::size_t, bool>, std::pair<std::size_t, bool>> partner;
+  if (o.junctions == JunctionRule::continue_) {
+    const double cos_limit = -std::cos(o.junction_angle_deg * M_PI / 180);
+    for (const auto& [vertex, ends] : at_junction) {
+      // Pair the most nearly opposite leaving directions first, while straight enough (a crossing
+      // of two lines gives two pairs; a T one; a Y with three equal angles none).
+      std::vector<Vec3d> leaving;
+      for (const End& e : ends) leaving.push_back(leaving_direction(all[e.branch], e.at_start, positions, 4 * slice));
+      std::vector<bool> paired(ends.size(), false);
+      while (true) {
+        double best = cos_limit;
+        int bi = -1, bj = -1;
+        for (std::size_t i = 0; i < ends.size(); ++i)
+          for (std::size_t j = i + 1; j < ends.size(); ++j) {
+            if (paired[i] || paired[j] || ends[i].branch == ends[j].branch) continue;  // loops stay
+            const double c = leaving[i].dot(leaving[j]);
+            if (c < best) {
+              best = c;
+              bi = static_cast<int>(i);
+              bj = static_cast<int>(j);
+            }
+          }
+        if (bi < 0) break;
+        paired[bi] = paired[bj] = true;
+        const auto a = std::make_pair(ends[bi].branch, ends[bi].at_start);
+        const auto b = std::make_pair(ends[bj].branch, ends[bj].at_start);
+        partner[a] = b;
+        partner[b] = a;
+        ++report.continued_junctions;
+      }
+    }
+  }
+  // Walk chains: start at a branch end that has no partner (or any branch of a chain loop).
+  std::vector<bool> used(all.size(), false);
+  std::vector<Chain> chains;
+  auto follow = [&](std::size_t first, bool enter_at_start) {
+    Chain c;
+    std::size_t b = first;
+    bool forward = enter_at_start;  // walk branch b from its start when true
+    while (true) {
+      used[b] = true;
+      const auto& pts = all[b].points;
+      if (forward) {
+        c.points.insert(c.points.end(), pts.begin() + (c.points.empty() ? 0 : 1), pts.end());
+      } else {
+        c.points.insert(c.points.end(), pts.rbegin() + (c.points.empty() ? 0 : 1), pts.rend());
+      }
+      const auto exit = std::make_pair(b, !forward);  // the end we leave b by
+      const auto it = partner.find(exit);
+      if (it == partner.end() || used[it->second.first]) {
+        if (it != partner.end() && it->second.first == first) c.closed = c.points.front() == c.points.back();
+        break;
+      }
+      b = it->second.first;
+      forward = it->second.second;
+    }
+    return c;
+  };
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (used[i]) continue;
+    if (all[i].closed) {
+      used[i] = true;
+      chains.push_back({all[i].points, true, 0});
+      continue;
+    }
+    const bool start_free = !partner.count({i, true}), end_free = !partner.count({i, false});
+    if (start_free) {
+      chains.push_back(follow(i, true));
+    } else if (end_free) {
+      chains.push_back(follow(i, false));
+    }
+  }
+  for (std::size_t i = 0; i < all.size(); ++i)
+    if (!used[i]) chains.push_back(follow(i, true));  // chains that close on themselves
+  for (auto& c : chains) {
+    c.junction_ends = (degree[c.points.front()] >= 3 ? 1 : 0) + (degree[c.points.back()] >= 3 ? 1 : 0);
+    if (c.closed) c.junction_ends = 0;
+  }
+  return chains;
+}
+
+// The closest point of `curve` to x (dense sampling, then golden-section refinement).
+Vec3d closest_on(const BSplineCurve& curve, const Vec3d& x) {
+  const int samples = 200;
+  double best_u = curve.start(), best = INFINITY;
+  for (int k = 0; k <= samples; ++k) {
+    const double u = curve.start() + (curve.end() - curve.start()) * k / samples;
+    const double d = (evaluate(curve, u) - x).squaredNorm();
+    if (d < best) {
+      best = d;
+      best_u = u;
+    }
+  }
+  const double h = (curve.end() - curve.start()) / samples;
+  double lo = std::max(curve.start(), best_u - h), hi = std::min(curve.end(), best_u + h);
+  for (int it = 0; it < 40; ++it) {
+    const double m1 = lo + (hi - lo) * 0.382, m2 = lo + (hi - lo) * 0.618;
+    if ((evaluate(curve, m1) - x).squaredNorm() < (evaluate(curve, m2) - x).squaredNorm()) {
+      hi = m2;
+    } else {
+      lo = m1;
+    }
+  }
+  return evaluate(curve, 0.5 * (lo + hi));
+}
+
+void smooth(FeatureLine& line, const std::vector<Vec3d>& points, double points_per_control) {
+  // Equal consecutive points cannot be chord-length parametrised: drop repeats (a closed line keeps
+  // its repeated end point).
+  std::vector<Vec3d> q;
+  for (const Vec3d& p : points)
+    if (q.empty() || (p - q.back()).norm() > 0) q.push_back(p);
+  if (q.size() < 2) {
+    line.polyline = points;
+    return;
+  }
+  const auto controls = std::clamp<std::size_t>(
+      static_cast<std::size_t>(std::lround(static_cast<double>(q.size()) / points_per_control)), std::min<std::size_t>(4, q.size()),
+      q.size());
+  const CurveFit fit = fit_curve(q, std::max<std::size_t>(2, controls), 3);
+  line.spline = fit.curve;
+  const std::size_t samples = std::max<std::size_t>(2 * q.size(), 8);
+  line.polyline.clear();
+  for (std::size_t k = 0; k <= samples; ++k)
+    line.polyline.push_back(evaluate(fit.curve, fit.curve.start() + (fit.curve.end() - fit.curve.start()) * k / samples));
+}
+
+}  // namespace
+
+void validate(const FeatureLineOptions& o, const char* function) {
+  const std::string f(function);
+  auto check = [&](bool ok, const char* name, double value, const char* rule) {
+    if (!ok) throw Error(f + ": " + name + "=" + std::to_string(value) + " " + rule);
+  };
+  check(o.sigma >= 0 && std::isfinite(o.sigma), "sigma", o.sigma, "must be >= 0 (0: automatic)");
+  check(o.slice_spacings > 0 && std::isfinite(o.slice_spacings), "slice_spacings", o.slice_spacings, "must be positive");
+  check(o.max_axis_angle_deg > 0 && o.max_axis_angle_deg <= 90, "max_axis_angle_deg", o.max_axis_angle_deg, "must be in (0, 90]");
+  check(o.min_line_spacings >= 0, "min_line_spacings", o.min_line_spacings, "must be >= 0");
+  check(o.min_branch_spacings >= 0, "min_branch_spacings", o.min_branch_spacings, "must be >= 0");
+  check(o.thin_radius_slices >= 0, "thin_radius_slices", o.thin_radius_slices, "must be >= 0");
+  check(o.junction_merge_slices >= 0, "junction_merge_slices", o.junction_merge_slices, "must be >= 0");
+  check(o.min_cycle_slices >= 0, "min_cycle_slices", o.min_cycle_slices, "must be >= 0");
+  check(o.close_step_slices > 0, "close_step_slices", o.close_step_slices, "must be positive");
+  check(o.close_max_slices > 0, "close_max_slices", o.close_max_slices, "must be positive");
+  check(o.sharp >= 0 && std::isfinite(o.sharp), "sharp", o.sharp, "must be >= 0 (0: 2 x sigma)");
+  check(o.junction_angle_deg >= 0 && o.junction_angle_deg < 90, "junction_angle_deg", o.junction_angle_deg, "must be in [0, 90)");
+  check(o.points_per_control >= 1, "points_per_control", o.points_per_control, "must be >= 1");
+  if (o.axes.empty()) throw Error(f + ": axes is empty (expected letters of xyz)");
+  for (char c : o.axes)
+    if (c != 'x' && c != 'y' && c != 'z') throw Error(f + ": axes='" + o.axes + "' may only hold x, y and z");
+}
+
+FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree, double spacing,
+                                   const FeatureLineOptions& o, const ProgressFn& progress) {
+  validate(input, "extract_feature_lines");
+  validate(o, "extract_feature_lines");
+  if (!(spacing > 0) || !std::isfinite(spacing))
+    throw Error("extract_feature_lines: spacing=" + std::to_string(spacing) + " must be positive and finite");
+  if (tree.size() != input.size)
+    throw Error("extract_feature_lines: the tree has " + std::to_string(tree.size()) + " points, the input " +
+                std::to_string(input.size));
+  FeatureLines out;
+  FeatureLineReport& rep = out.report;
+  rep.spacing = spacing;
+  rep.slice = o.slice_spacings * spacing;
+  if (o.sigma > 0) {
+    rep.sigma = o.sigma;
+  } else {
+    const Box3d box = bounding_box(tree.cloud());
+    rep.sigma_choice = automatic_sigma(input, box.diagonal() > 0 ? box.diagonal() : spacing, o.automatic);
+    rep.sigma = rep.sigma_choice.sigma;
+    rep.automatic_sigma = true;
+  }
+  rep.sharp = o.sharp > 0 ? o.sharp : 2 * rep.sigma;
+  std::vector<Vec3f> positions(input.positions, input.positions + input.size);
+  std::vector<float> strength(input.size);
+  for (std::size_t i = 0; i < input.size; ++i) {
+    const float k = std::abs(feature_curvature(input.k1[i], input.k2[i]));
+    strength[i] = std::isfinite(k) ? k : 0.f;
+  }
+
+  LineGrowingOptions grow;
+  grow.slice = rep.slice;
+  grow.max_axis_angle_deg = o.max_axis_angle_deg;
+  for (FeatureType type : {FeatureType::ridge, FeatureType::valley}) {
+    const double base = type == FeatureType::ridge ? 0.0 : 0.5;
+    auto t0 = std::chrono::steady_clock::now();
+    report(progress, "growing", base);
+    const std::vector<std::uint32_t> points = feature_points(input, type, rep.sigma);
+    (type == FeatureType::ridge ? rep.ridge_points : rep.valley_points) = points.size();
+    FeatureGraph graph = grow_lines(input, points, o.axes, grow);
+    rep.seconds_growing += seconds_since(t0);
+
+    t0 = std::chrono::steady_clock::now();
+    report(progress, "cleaning", base + 0.2);
+    graph = thin(graph, positions, strength, o.thin_radius_slices * rep.slice, o.min_cycle_slices * rep.slice);
+    merge_close_junctions(graph, positions, strength, o.junction_merge_slices * rep.slice);
+    prune(graph, positions, o.min_line_spacings * spacing, o.min_branch_spacings * spacing);
+    rep.seconds_cleaning += seconds_since(t0);
+
+    t0 = std::chrono::steady_clock::now();
+    report(progress, "closing", base + 0.3);
+    if (o.close_open_ends && !graph.edges.empty()) {
+      LineClosingOptions c;
+      c.step = o.close_step_slices * rep.slice;
+      c.max_length = o.close_max_slices * rep.slice;
+      c.slice = rep.slice;
+      c.off_cloud = 3 * spacing;
+      const ClosingResult closed = close_open_ends(graph, input, tree, c);
+      rep.closed_ends += closed.closed;
+      rep.open_ends += closed.open;
+    }
+    merge_close_junctions(graph, positions, strength, o.junction_merge_slices * rep.slice);
+    prune(graph, positions, o.min_line_spacings * spacing, o.min_branch_spacings * spacing);
+    rep.seconds_modification += seconds_since(t0);
+
+    t0 = std::chrono::steady_clock::now();
+    report(progress, "smoothing", base + 0.4);
+    const std::vector<Chain> chains = assemble(graph, positions, o, rep.slice, rep);
+    const std::size_t first = out.lines.size();
+    for (const Chain& c : chains) {
+      FeatureLine line;
+      line.type = type;
+      line.closed = c.closed;
+      line.points = c.points;
+      line.junction_ends = c.junction_ends;
+      double sum = 0;
+      for (std::uint32_t p : c.points) sum += strength[p];
+      line.mean_curvature = sum / static_cast<double>(c.points.size());
+      line.sharp = line.mean_curvature > rep.sharp;
+      std::vector<Vec3d> pts;
+      for (std::uint32_t p : c.points) pts.push_back(positions[p].cast<double>());
+      smooth(line, pts, o.points_per_control);
+      out.lines.push_back(std::move(line));
+    }
+    // Lines that end on a junction in the middle of a continued line: move that end onto the
+    // continued line's spline and refit, so the network stays joined (the paper's B.8 keeps ends
+    // joined by splitting everything at junctions; continuing lines need this instead).
+    std::map<std::uint32_t, std::size_t> through;  // junction point -> line that runs through it
+    for (std::size_t i = first; i < out.lines.size(); ++i) {
+      const auto& pts = out.lines[i].points;
+      for (std::size_t k = 1; k + 1 < pts.size(); ++k) through[pts[k]] = i;
+    }
+    for (std::size_t i = first; i < out.lines.size(); ++i) {
+      FeatureLine& line = out.lines[i];
+      if (line.spline.empty() || line.closed) continue;
+      std::vector<Vec3d> pts;
+      for (std::uint32_t p : line.points) pts.push_back(positions[p].cast<double>());
+      bool moved = false;
+      for (int end = 0; end < 2; ++end) {
+        const std::uint32_t p = end == 0 ? line.points.front() : line.points.back();
+        const auto it = through.find(p);
+        if (it == through.end() || it->second == i || out.lines[it->second].spline.empty()) continue;
+        (end == 0 ? pts.front() : pts.back()) = closest_on(out.lines[it->second].spline, positions[p].cast<double>());
+        moved = true;
+      }
+      if (moved) smooth(line, pts, o.points_per_control);
+    }
+    rep.seconds_smoothing += seconds_since(t0);
+  }
+  report(progress, "smoothing", 1.0);
+  return out;
+}
+
+}  // namespace cloudcurves
