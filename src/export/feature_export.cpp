@@ -1,0 +1,116 @@
+#include <cloudcurves/export/feature_export.h>
+
+#include <cloudcurves/core/error.h>
+#include <cloudcurves/export/curves.h>
+#include <cloudcurves/io/polyline_io.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "io/atomic_file.h"
+
+namespace cloudcurves {
+
+namespace {
+
+nlohmann::json point_json(const Vec3d& p) { return nlohmann::json::array({p.x(), p.y(), p.z()}); }
+
+std::vector<Polyline> polylines_of(const Cloud& cloud, const FeatureLines& lines, FeatureType type) {
+  std::vector<Polyline> out;
+  for (const auto& line : lines.lines) {
+    if (line.type != type || line.polyline.size() < 2) continue;
+    Polyline p;
+    for (const Vec3d& q : line.polyline) p.points.push_back(cloud.origin + q);
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+const char* layer_of(const FeatureLine& line) {
+  if (line.type == FeatureType::ridge) return line.sharp ? "RIDGES_SHARP" : "RIDGES";
+  return line.sharp ? "VALLEYS_SHARP" : "VALLEYS";
+}
+
+}  // namespace
+
+std::string feature_lines_json(const Cloud& cloud, const FeatureLines& lines, const std::string& parameters_json) {
+  nlohmann::json root;
+  if (!parameters_json.empty()) {
+    try {
+      root["parameters"] = nlohmann::json::parse(parameters_json);
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(std::string("feature_lines_json: parameters_json is not JSON: ") + e.what());
+    }
+  }
+  const FeatureLineReport& r = lines.report;
+  root["report"] = {{"sigma", r.sigma},
+                    {"sigma_automatic", r.automatic_sigma},
+                    {"sharp_threshold", r.sharp},
+                    {"spacing", r.spacing},
+                    {"slice", r.slice},
+                    {"ridge_points", r.ridge_points},
+                    {"valley_points", r.valley_points},
+                    {"junctions", r.junctions},
+                    {"continued_junctions", r.continued_junctions},
+                    {"closed_ends", r.closed_ends},
+                    {"open_ends", r.open_ends}};
+  if (r.automatic_sigma)
+    root["report"]["sigma_rule"] = {{"percentile_value", r.sigma_choice.percentile_value},
+                                    {"size_floor", r.sigma_choice.size_floor}};
+  nlohmann::json list = nlohmann::json::array();
+  std::size_t ridge = 0, valley = 0;
+  for (const auto& line : lines.lines) {
+    nlohmann::json j;
+    j["id"] = std::string(to_string(line.type)) + "-" + std::to_string(line.type == FeatureType::ridge ? ridge++ : valley++);
+    j["type"] = to_string(line.type);
+    j["sharp"] = line.sharp;
+    j["closed"] = line.closed;
+    j["mean_curvature"] = line.mean_curvature;
+    j["junction_ends"] = line.junction_ends;
+    nlohmann::json pts = nlohmann::json::array();
+    for (const Vec3d& p : line.polyline) pts.push_back(point_json(cloud.origin + p));
+    j["points"] = std::move(pts);
+    // The cloud points the line was grown through, as indices into the source file's order.
+    nlohmann::json source = nlohmann::json::array();
+    for (std::uint32_t i : line.points) source.push_back(cloud.input_order.empty() ? i : cloud.input_order[i]);
+    j["source_points"] = std::move(source);
+    if (!line.spline.empty()) {
+      nlohmann::json control = nlohmann::json::array();
+      for (const Vec3d& c : line.spline.control) control.push_back(point_json(cloud.origin + c));
+      j["spline"] = {{"degree", line.spline.degree}, {"knots", line.spline.knots}, {"control_points", std::move(control)}};
+    }
+    list.push_back(std::move(j));
+  }
+  root["lines"] = std::move(list);
+  return root.dump(2) + "\n";
+}
+
+void write_feature_lines(const std::string& folder, const Cloud& cloud, const FeatureLines& lines,
+                         const FeatureExportOptions& options) {
+  std::error_code ec;
+  std::filesystem::create_directories(folder, ec);
+  if (ec || !std::filesystem::is_directory(folder))
+    throw Error(folder + ": cannot create the output folder" + (ec ? ": " + ec.message() : std::string()));
+  const std::string json = feature_lines_json(cloud, lines, options.parameters_json);  // before any file
+  const std::filesystem::path dir(folder);
+  write_polylines((dir / "ridges.obj").string(), polylines_of(cloud, lines, FeatureType::ridge));
+  write_polylines((dir / "valleys.obj").string(), polylines_of(cloud, lines, FeatureType::valley));
+  {
+    io_detail::AtomicFile out((dir / "lines.json").string(), false);
+    out.stream() << json;
+    out.commit();
+  }
+  if (options.dxf) {
+    std::vector<ExportedCurve> curves;
+    for (const auto& line : lines.lines) {
+      if (line.polyline.size() < 2) continue;
+      ExportedCurve c;
+      c.id = layer_of(line);
+      for (const Vec3d& p : line.polyline) c.points.push_back(cloud.origin + p);
+      curves.push_back(std::move(c));
+    }
+    write_curves((dir / "lines.dxf").string(), curves);
+  }
+}
+
+}  // namespace cloudcurves
