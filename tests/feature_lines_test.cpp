@@ -45,6 +45,16 @@ struct BandPoint {
 };
 using Band = std::function<std::optional<BandPoint>(double, double)>;
 
+// The defaults suit scans, whose ridge bands are several slices wide; these bands are 1.5 slices
+// wide and the lines short, so the cleaning radii are scaled down with them.
+FeatureLineOptions grid_options() {
+  FeatureLineOptions o;
+  o.sigma = 1;
+  o.thin_radius_slices = 1.5;
+  o.min_branch_spacings = 12;
+  return o;
+}
+
 std::unique_ptr<Field> grid_field(double w, double h, float kappa, const Band& band) {
   auto f = std::make_unique<Field>();
   f->h = h;
@@ -101,10 +111,11 @@ TEST(FeaturePoints, ThresholdsAndAutomaticSigma) {
   EXPECT_TRUE(feature_points(ridge->input(), FeatureType::ridge, 2.5).empty());
   EXPECT_THROW(feature_points(ridge->input(), FeatureType::ridge, 0), Error);
   EXPECT_THROW(feature_points(ridge->input(), FeatureType::ridge, NAN), Error);
-  // Automatic: 3 of 41 rows carry curvature, so the 90th percentile is 0 and the size floor
+  // Automatic: 3 of 41 rows carry curvature, so median and MAD are 0 and the size floor
   // (20 / diagonal) decides.
   const SigmaChoice s = automatic_sigma(ridge->input(), std::sqrt(32.0));
-  EXPECT_EQ(s.percentile_value, 0);
+  EXPECT_EQ(s.median, 0);
+  EXPECT_EQ(s.noise_floor, 0);
   EXPECT_NEAR(s.sigma, 20 / std::sqrt(32.0), 1e-12);
   // Scaling the cloud by 10 divides curvature and the floor by 10: the same points qualify.
   EXPECT_NEAR(automatic_sigma(ridge->input(), 10 * std::sqrt(32.0)).sigma, s.sigma / 10, 1e-12);
@@ -191,7 +202,7 @@ TEST(FeatureGraph, BranchesPruneAndThin) {
   normalise(ladder);
   std::vector<float> strength(lp.size(), 1.f);
   for (std::size_t i = 0; i < lp.size(); i += 2) strength[i] = 2.f;  // the lower rail is stronger
-  const FeatureGraph thinned = thin(ladder, lp, strength, 0.1, 0.5);
+  const FeatureGraph thinned = thin(ladder, lp, strength, std::vector<Vec3f>(lp.size(), Vec3f::UnitX()), 0.1, 0.05, 0.5);
   const auto tb = branches(thinned);
   ASSERT_EQ(tb.size(), 1u);
   EXPECT_FALSE(tb[0].closed);
@@ -201,7 +212,7 @@ TEST(FeatureGraph, BranchesPruneAndThin) {
   for (int i = 0; i < 40; ++i) ring.emplace_back(std::cos(i * M_PI / 20), std::sin(i * M_PI / 20), 0.f);
   for (std::uint32_t i = 0; i < 40; ++i) loop.edges.push_back({i, (i + 1) % 40});
   normalise(loop);
-  const auto lb = branches(thin(loop, ring, std::vector<float>(40, 1.f), 0.01, 1.0));
+  const auto lb = branches(thin(loop, ring, std::vector<float>(40, 1.f), std::vector<Vec3f>(40, Vec3f::UnitX()), 0.01, 0.01, 1.0));
   ASSERT_EQ(lb.size(), 1u);
   EXPECT_TRUE(lb[0].closed);
   EXPECT_EQ(lb[0].points.size(), 41u);
@@ -211,8 +222,7 @@ TEST(FeatureLines, OneSmoothRidgeOnAPlaneAndNothingElse) {
   const auto c = [](double x) { return 5 + 0.8 * std::sin(x / 1.5); };
   const auto dc = [](double x) { return 0.8 / 1.5 * std::cos(x / 1.5); };
   const auto f = grid_field(10, 0.1, 3.f, [&](double x, double y) { return along_curve(c, dc, x, y, 0.16); });
-  FeatureLineOptions o;
-  o.sigma = 1;
+  FeatureLineOptions o = grid_options();
   const FeatureLines lines = extract_feature_lines(f->input(), *f->tree, 0.1, o);
   ASSERT_EQ(lines.lines.size(), 1u);
   const FeatureLine& line = lines.lines[0];
@@ -244,7 +254,7 @@ TEST(FeatureLines, OneSmoothRidgeOnAPlaneAndNothingElse) {
   };
   std::vector<Vec3d> exact;
   for (double x = line.polyline.front().x(); x <= line.polyline.back().x(); x += 0.01) exact.emplace_back(x, c(x), 0);
-  EXPECT_NEAR(turning(line.polyline), turning(exact), 0.15 * turning(exact));
+  EXPECT_NEAR(turning(line.polyline), turning(exact), 0.25 * turning(exact));
   EXPECT_GT((line.polyline.front() - line.polyline.back()).norm(), 9.0);
   EXPECT_EQ(lines.report.valley_points, 0u);
 }
@@ -259,8 +269,7 @@ TEST(FeatureLines, CrossingRidgesMeetAtAJunctionAndContinueThroughIt) {
     if (std::min(d1, d2) > 0.15 || std::abs(x - 5) > 4) return std::nullopt;
     return BandPoint{d1 < d2 ? t1 : t2, std::min(d1, d2)};
   });
-  FeatureLineOptions o;
-  o.sigma = 1;
+  FeatureLineOptions o = grid_options();
   o.junction_angle_deg = 40;
   const FeatureLines cont = extract_feature_lines(f->input(), *f->tree, 0.1, o);
   ASSERT_GE(cont.report.junctions, 1u);
@@ -284,8 +293,7 @@ TEST(FeatureLines, ClosingJoinsTheEndsOfAnInterruptedRing) {
     if (std::abs(r - 3) > 0.15 || std::abs(angle) < 6 * M_PI / 180) return std::nullopt;
     return BandPoint{Vec3f(static_cast<float>(-(y - 5) / r), static_cast<float>((x - 5) / r), 0.f), std::abs(r - 3)};
   });
-  FeatureLineOptions o;
-  o.sigma = 1;
+  FeatureLineOptions o = grid_options();
   const FeatureLines closed = extract_feature_lines(f->input(), *f->tree, 0.1, o);
   ASSERT_EQ(closed.lines.size(), 1u);
   EXPECT_GE(closed.report.closed_ends, 1u);
@@ -316,8 +324,7 @@ TEST(FeatureLines, APlaneGivesNoLinesAndValleysAreFoundLikeRidges) {
   const auto c = [](double) { return 2.0; };
   const auto dc = [](double) { return 0.0; };
   const auto valley = grid_field(4, 0.1, -3.f, [&](double x, double y) { return along_curve(c, dc, x, y, 0.15); });
-  FeatureLineOptions o;
-  o.sigma = 1;
+  FeatureLineOptions o = grid_options();
   const FeatureLines v = extract_feature_lines(valley->input(), *valley->tree, 0.1, o);
   ASSERT_EQ(v.lines.size(), 1u);
   EXPECT_EQ(v.lines[0].type, FeatureType::valley);

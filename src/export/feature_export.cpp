@@ -55,7 +55,9 @@ std::string feature_lines_json(const Cloud& cloud, const FeatureLines& lines, co
                     {"closed_ends", r.closed_ends},
                     {"open_ends", r.open_ends}};
   if (r.automatic_sigma)
-    root["report"]["sigma_rule"] = {{"percentile_value", r.sigma_choice.percentile_value},
+    root["report"]["sigma_rule"] = {{"median", r.sigma_choice.median},
+                                    {"mad", r.sigma_choice.mad},
+                                    {"noise_floor", r.sigma_choice.noise_floor},
                                     {"size_floor", r.sigma_choice.size_floor}};
   nlohmann::json list = nlohmann::json::array();
   std::size_t ridge = 0, valley = 0;

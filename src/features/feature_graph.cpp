@@ -69,7 +69,7 @@ std::vector<std::uint32_t> degrees(const FeatureGraph& graph, std::size_t size) 
 }
 
 FeatureGraph thin(const FeatureGraph& graph, const std::vector<Vec3f>& positions, const std::vector<float>& strength,
-                  double radius, double min_cycle) {
+                  const std::vector<Vec3f>& direction, double radius, double along, double min_cycle) {
   // The graph's vertices, strongest first.
   std::vector<std::uint32_t> vertices;
   for (const auto& e : graph.edges) vertices.insert(vertices.end(), {e[0], e[1]});
@@ -100,7 +100,9 @@ FeatureGraph thin(const FeatureGraph& graph, const std::vector<Vec3f>& positions
             const auto it = kept_cells.find(key(positions[v], dx, dy, dz));
             if (it == kept_cells.end()) continue;
             for (std::uint32_t k : it->second) {
-              const double d2 = (positions[k] - positions[v]).cast<double>().squaredNorm();
+              const Vec3d offset = (positions[k] - positions[v]).cast<double>();
+              if (std::abs(offset.dot(direction[v].cast<double>())) > along) continue;  // further along
+              const double d2 = offset.squaredNorm();
               if (d2 <= best_d2 && (best == v || d2 < best_d2)) {
                 best = k;
                 best_d2 = d2;

@@ -235,7 +235,10 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
   rep.sharp = o.sharp > 0 ? o.sharp : 2 * rep.sigma;
   std::vector<Vec3f> positions(input.positions, input.positions + input.size);
   std::vector<float> strength(input.size);
+  std::vector<Vec3f> direction(input.size);
   for (std::size_t i = 0; i < input.size; ++i) {
+    direction[i] = line_direction(input, i);
+    if (!direction[i].allFinite()) direction[i] = Vec3f::Zero();
     const float k = std::abs(feature_curvature(input.k1[i], input.k2[i]));
     strength[i] = std::isfinite(k) ? k : 0.f;
   }
@@ -254,7 +257,8 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
 
     t0 = std::chrono::steady_clock::now();
     report(progress, "cleaning", base + 0.2);
-    graph = thin(graph, positions, strength, o.thin_radius_slices * rep.slice, o.min_cycle_slices * rep.slice);
+    graph = thin(graph, positions, strength, direction, o.thin_radius_slices * rep.slice, 0.5 * rep.slice,
+                 o.min_cycle_slices * rep.slice);
     merge_close_junctions(graph, positions, strength, o.junction_merge_slices * rep.slice);
     prune(graph, positions, o.min_line_spacings * spacing, o.min_branch_spacings * spacing);
     rep.seconds_cleaning += seconds_since(t0);

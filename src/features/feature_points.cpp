@@ -34,8 +34,8 @@ SigmaChoice automatic_sigma(const FeatureInput& input, double diagonal, const Au
   validate(input, "automatic_sigma");
   if (!(diagonal > 0) || !std::isfinite(diagonal))
     throw Error("automatic_sigma: diagonal=" + std::to_string(diagonal) + " must be positive and finite");
-  if (!(options.percentile >= 0 && options.percentile < 100))
-    throw Error("automatic_sigma: percentile=" + std::to_string(options.percentile) + " must be in [0, 100)");
+  if (!(options.outlier_factor >= 0) || !std::isfinite(options.outlier_factor))
+    throw Error("automatic_sigma: outlier_factor=" + std::to_string(options.outlier_factor) + " must be >= 0");
   if (!(options.size_factor >= 0) || !std::isfinite(options.size_factor))
     throw Error("automatic_sigma: size_factor=" + std::to_string(options.size_factor) + " must be >= 0");
   std::vector<float> magnitude;
@@ -45,13 +45,18 @@ SigmaChoice automatic_sigma(const FeatureInput& input, double diagonal, const Au
     if (std::isfinite(kappa)) magnitude.push_back(std::abs(kappa));
   }
   if (magnitude.empty()) throw Error("automatic_sigma: no point has a curvature estimate");
-  const std::size_t rank =
-      std::min(magnitude.size() - 1, static_cast<std::size_t>(options.percentile / 100 * static_cast<double>(magnitude.size())));
-  std::nth_element(magnitude.begin(), magnitude.begin() + static_cast<std::ptrdiff_t>(rank), magnitude.end());
+  auto median_of = [](std::vector<float>& v) {
+    const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
+    return static_cast<double>(*mid);
+  };
   SigmaChoice c;
-  c.percentile_value = magnitude[rank];
+  c.median = median_of(magnitude);
+  for (float& m : magnitude) m = static_cast<float>(std::abs(m - c.median));
+  c.mad = median_of(magnitude);
+  c.noise_floor = c.median + options.outlier_factor * 1.4826 * c.mad;
   c.size_floor = options.size_factor / diagonal;
-  c.sigma = std::max(c.percentile_value, c.size_floor);
+  c.sigma = std::max(c.noise_floor, c.size_floor);
   if (!(c.sigma > 0)) c.sigma = 1.0 / diagonal;  // every estimate exactly 0 and no floor: still a threshold
   return c;
 }

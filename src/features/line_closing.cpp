@@ -144,19 +144,19 @@ ClosingResult close_open_ends(FeatureGraph& graph, const FeatureInput& input, co
       current = index;
       tail.push_back(pen);
       if (tail.size() > static_cast<std::size_t>(options.tail_points)) tail.erase(tail.begin());
-      // Does the sphere of eq. 5 around the new point reach another line?
-      vertices.radius(input.positions[index], static_cast<float>(input.reach[index] + options.slice), found);
-      // The nearest point of another line, or better the nearest free end there: two ends
-      // facing each other across a gap join each other instead of running side by side.
+      // Does the sphere of eq. 5 around the new point reach another line? Join its nearest point,
+      // or, when a free end of another line lies within twice the radius, that end: two ends
+      // facing each other across a gap then join each other instead of leaving a stub.
+      const double r = input.reach[index] + options.slice;
+      vertices.radius(input.positions[index], static_cast<float>(2 * r), found);
+      std::uint32_t nearest_point = 0xFFFFFFFFu, nearest_end = 0xFFFFFFFFu;
       for (const auto& f : found) {
         const std::uint32_t v = vertex_index[f.index];
         if (own.count(v)) continue;
-        if (joined == 0xFFFFFFFFu) joined = v;
-        if (degree[v] == 1) {
-          joined = v;
-          break;
-        }
+        if (nearest_point == 0xFFFFFFFFu && f.dist2 <= r * r) nearest_point = v;
+        if (nearest_end == 0xFFFFFFFFu && degree[v] == 1) nearest_end = v;
       }
+      if (nearest_point != 0xFFFFFFFFu) joined = nearest_end != 0xFFFFFFFFu ? nearest_end : nearest_point;
       if (joined != 0xFFFFFFFFu) break;
     }
     if (joined == 0xFFFFFFFFu) {

@@ -26,13 +26,14 @@ FeatureGraph merge(const std::vector<FeatureGraph>& graphs);
 std::vector<std::uint32_t> degrees(const FeatureGraph& graph, std::size_t size = 0);
 
 // Merges the parallel paths that growing along several axes and both ways leaves along one line:
-// every vertex is mapped to the strongest vertex (highest `strength`, ties to the lower index)
-// within `radius` of it that is itself kept, strongest first (a non-maximum suppression), and
-// edges are remapped. Then every edge that closes a cycle shorter than `min_cycle` (cloud units)
+// every vertex is mapped to the nearest vertex that is itself kept, lies within `radius` of it and
+// across the line from it (the offset along `direction`, the line's direction there, at most
+// `along`, so a line keeps its points along its length), strongest first (a
+// non-maximum suppression; ties to the lower index), and edges are remapped. Then every edge that closes a cycle shorter than `min_cycle` (cloud units)
 // is removed, weakest first (the weaker end's strength), so ladders and small triangles vanish
 // while scar outlines, which are long loops, stay closed.
 FeatureGraph thin(const FeatureGraph& graph, const std::vector<Vec3f>& positions, const std::vector<float>& strength,
-                  double radius, double min_cycle);
+                  const std::vector<Vec3f>& direction, double radius, double along, double min_cycle);
 
 // A path between two junctions or free ends (or a closed loop), as point indices in order.
 struct GraphBranch {

@@ -27,8 +27,8 @@ struct FeatureLineOptions {
   double slice_spacings = 2;         // d = this x the mean spacing (SPEC B.6)
   double max_axis_angle_deg = 60;    // SPEC B.6: pi/3
   double min_line_spacings = 15;     // lines shorter than this x spacing are removed (SPEC B.6)
-  double min_branch_spacings = 8;    // branches from a free end to a junction shorter than this go
-  double thin_radius_slices = 1.5;   // parallel paths closer than this x d merge into one
+  double min_branch_spacings = 20;   // branches from a free end to a junction shorter than this go
+  double thin_radius_slices = 3;     // parallel paths closer than this x d merge into one
   double min_cycle_slices = 20;      // cycles shorter than this x d are broken (ladders between
                                      // parallel paths); scar outlines are far longer
   double junction_merge_slices = 5;  // junctions joined by a link shorter than this x d are one
