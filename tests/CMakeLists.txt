@@ -1,8 +1,14 @@
 find_package(GTest REQUIRED)
 file(GLOB CLOUDCURVES_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+if(NOT TARGET cloudcurves_server)
+  list(FILTER CLOUDCURVES_TEST_SOURCES EXCLUDE REGEX "serve_test\\.cpp$")
+endif()
 add_executable(cloudcurves_tests ${CLOUDCURVES_TEST_SOURCES})
 target_include_directories(cloudcurves_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cloudcurves_tests PRIVATE cloudcurves GTest::gtest_main cloudcurves_warnings)
+if(TARGET cloudcurves_server)
+  target_link_libraries(cloudcurves_tests PRIVATE cloudcurves_server PkgConfig::HTTPLIB)
+endif()
 target_compile_definitions(cloudcurves_tests PRIVATE
   CLOUDCURVES_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   CLOUDCURVES_CLI="$<$<TARGET_EXISTS:cloudcurves_cli>:$<TARGET_FILE:cloudcurves_cli>>")
@@ -10,4 +16,17 @@ include(GoogleTest)
 gtest_discover_tests(cloudcurves_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 if(TARGET cloudcurves_cli)
   add_dependencies(cloudcurves_tests cloudcurves_cli)
+endif()
+
+# End-to-end tests of the web app in headless Chromium (Playwright). They need node, `npm ci` in
+# apps/server/web (scripts/web.sh) and /usr/bin/chromium (scripts/deps.sh installs both); without
+# them the test reports itself skipped, except under CI=true, where it fails.
+if(TARGET cloudcurves_cli AND TARGET cloudcurves_server)
+  if(CLOUDCURVES_NODE)
+    add_test(NAME web_e2e COMMAND ${CLOUDCURVES_NODE} ${PROJECT_SOURCE_DIR}/apps/server/web/test/e2e.mjs
+             $<TARGET_FILE:cloudcurves_cli>)
+  else()
+    add_test(NAME web_e2e COMMAND sh -c "echo 'web_e2e SKIPPED: node not found'; [ -z \"$CI\" ] && exit 77; exit 1")
+  endif()
+  set_tests_properties(web_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
 endif()

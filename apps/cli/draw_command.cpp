@@ -3,12 +3,11 @@
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/draw/draw_curve.h>
 #include <cloudcurves/export/curves.h>
-#include <cloudcurves/project/camera.h>
 
 #include <cstdio>
 
 #include "cli_common.h"
-#include "json_input.h"
+#include "requests.h"
 #include "projection_flags.h"
 
 namespace cloudcurves::cli {
@@ -23,89 +22,14 @@ struct DrawCommandOptions {
   InputOptions input;
 };
 
-struct Design {
-  std::vector<std::string> ids;
-  std::vector<DesignPolyline> polylines;  // world coordinates
-};
-
-DesignPolyline polyline_from_pixels(const JsonInput& in, const nlohmann::json& camera, const nlohmann::json& pixels,
-                                    const std::string& where) {
-  const auto view = in.numbers<16>(in.member(camera, "/camera", "view"), "/camera/view");
-  const auto projection = in.numbers<16>(in.member(camera, "/camera", "projection"), "/camera/projection");
-  const auto vp = in.numbers<4>(in.member(camera, "/camera", "viewport"), "/camera/viewport");
-  const Viewport viewport{vp[0], vp[1], vp[2], vp[3]};
-  std::vector<Ray> rays;
-  for (std::size_t i = 0; i < pixels.size(); ++i) {
-    const auto px = in.numbers<2>(pixels[i], where + "/" + std::to_string(i));
-    try {
-      rays.push_back(camera_ray(view, projection, viewport, px[0], px[1]).ray);
-    } catch (const Error& e) {
-      in.fail(where + "/" + std::to_string(i), e.what());
-    }
-  }
-  return design_from_rays(rays);
-}
-
-Design read_design(const std::string& path) {
-  const JsonInput in(path);
-  const auto& list = in.array(in.member(in.root(), "", "polylines"), "/polylines");
-  if (list.empty()) in.fail("/polylines", "no polylines");
-  const bool has_camera = in.root().contains("camera");
-  Design design;
-  for (std::size_t c = 0; c < list.size(); ++c) {
-    const std::string where = "/polylines/" + std::to_string(c);
-    const auto& item = list[c];
-    if (!item.is_object()) in.fail(where, "expected an object");
-    std::string id;
-    if (item.contains("id")) {
-      if (!item["id"].is_string() && !item["id"].is_number_integer()) in.fail(where + "/id", "expected a string or integer");
-      id = item["id"].is_string() ? item["id"].get<std::string>() : std::to_string(item["id"].get<long long>());
-    }
-    DesignPolyline poly;
-    if (item.contains("pixels")) {
-      if (!has_camera) in.fail(where + "/pixels", "pixels need a top-level \"camera\"");
-      const auto& pixels = in.array(item["pixels"], where + "/pixels");
-      if (pixels.size() < 2) in.fail(where + "/pixels", "at least 2 pixels are needed");
-      poly = polyline_from_pixels(in, in.root()["camera"], pixels, where + "/pixels");
-    } else {
-      const auto& vertices = in.array(in.member(item, where, "vertices"), where + "/vertices");
-      if (vertices.size() < 2) in.fail(where + "/vertices", "at least 2 vertices are needed");
-      for (std::size_t i = 0; i < vertices.size(); ++i)
-        poly.vertices.push_back(in.vec3(vertices[i], where + "/vertices/" + std::to_string(i)));
-      if (item.contains("directions")) {
-        const auto& dirs = in.array(item["directions"], where + "/directions");
-        if (dirs.size() != vertices.size())
-          in.fail(where + "/directions", std::to_string(dirs.size()) + " directions for " +
-                                             std::to_string(vertices.size()) + " vertices");
-        for (std::size_t i = 0; i < dirs.size(); ++i)
-          poly.directions.push_back(in.vec3(dirs[i], where + "/directions/" + std::to_string(i)));
-      } else {
-        poly.directions.push_back(in.vec3(in.member(item, where, "direction"), where + "/direction"));
-      }
-      for (std::size_t i = 0; i < poly.directions.size(); ++i)
-        if (poly.directions[i].norm() == 0)
-          in.fail(where + (item.contains("directions") ? "/directions/" + std::to_string(i) : "/direction"), "zero direction");
-    }
-    design.ids.push_back(id);
-    design.polylines.push_back(std::move(poly));
-  }
-  return design;
-}
-
-std::string mode_flag_to_library(const std::string& mode) {
-  if (mode == "explicit") return "explicit";
-  if (mode == "smooth-spline") return "smooth_spline";
-  return mode;
-}
-
 int run_draw(const DrawCommandOptions& o, const GlobalOptions& global) {
   if (!(o.gamma >= 0 && o.gamma <= 1)) throw Error("draw: --gamma=" + std::to_string(o.gamma) + " is outside [0, 1]");
   DrawOptions options;
-  options.mode = parse_draw_mode(mode_flag_to_library(o.mode));
+  options.mode = app::parse_mode_name(o.mode);
   options.gamma = o.gamma;
   options.degree = o.degree;
   options.projection = o.projection.options();
-  const Design design = read_design(o.design);  // refuse a bad request before loading
+  const std::vector<app::DesignEntry> design = app::parse_design(app::JsonInput(o.design));  // refuse a bad request before loading
 
   ProgressBar bar(global.progress());
   LoadedCloud loaded = load(o.cloud, o.input, global, bar);
@@ -114,8 +38,8 @@ int run_draw(const DrawCommandOptions& o, const GlobalOptions& global) {
   const ProjectionContext context(cloud, tree);
 
   std::vector<ExportedCurve> curves;
-  for (std::size_t c = 0; c < design.polylines.size(); ++c) {
-    DesignPolyline local = design.polylines[c];
+  for (std::size_t c = 0; c < design.size(); ++c) {
+    DesignPolyline local = design[c].polyline;
     for (auto& v : local.vertices) v -= cloud.origin;
     DrawnCurve drawn;
     try {
@@ -129,7 +53,7 @@ int run_draw(const DrawCommandOptions& o, const GlobalOptions& global) {
       warn(global, o.design + ": /polylines/" + std::to_string(c) + ": " + std::to_string(drawn.missed) +
                        " node(s) missed the cloud and were dropped");
     ExportedCurve curve;
-    curve.id = design.ids[c];
+    curve.id = design[c].id;
     curve.status = to_string(drawn.status);
     for (const auto& p : drawn.points) curve.points.push_back(p + cloud.origin);
     curve.spline = drawn.spline;

@@ -8,7 +8,7 @@
 #include <fstream>
 
 #include "cli_common.h"
-#include "json_input.h"
+#include "requests.h"
 #include "projection_flags.h"
 
 namespace cloudcurves::cli {
@@ -22,19 +22,8 @@ struct ProjectCommandOptions {
 };
 
 std::vector<Ray> read_rays(const std::string& path) {
-  const JsonInput in(path);
-  const auto& list = in.array(in.member(in.root(), "", "rays"), "/rays");
-  std::vector<Ray> rays;
-  rays.reserve(list.size());
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    const std::string where = "/rays/" + std::to_string(i);
-    Ray r;
-    r.origin = in.vec3(in.member(list[i], where, "p"), where + "/p");
-    r.direction = in.vec3(in.member(list[i], where, "n"), where + "/n");
-    if (r.direction.norm() == 0) in.fail(where + "/n", "zero direction");
-    rays.push_back(r);
-  }
-  return rays;
+  const app::JsonInput in(path);
+  return app::parse_rays(in, in.member(in.root(), "", "rays"), "/rays");
 }
 
 int run_project(const ProjectCommandOptions& o, const GlobalOptions& global) {
@@ -51,19 +40,7 @@ int run_project(const ProjectCommandOptions& o, const GlobalOptions& global) {
   const std::vector<ProjectionResult> results = project_points(context, rays, o.projection.options());
 
   nlohmann::json points = nlohmann::json::array();
-  for (const ProjectionResult& r : results) {
-    nlohmann::json j;
-    if (r.status == ProjectionStatus::miss || !r.point.allFinite()) {
-      j["p"] = nullptr;
-    } else {
-      const Vec3d p = r.point + cloud.origin;
-      j["p"] = {p.x(), p.y(), p.z()};
-    }
-    j["iterations"] = r.iterations;
-    j["subcloud"] = r.subcloud_size;
-    j["status"] = status_name(r.status);
-    points.push_back(std::move(j));
-  }
+  for (const ProjectionResult& r : results) points.push_back(app::projection_json(r, cloud.origin));
   nlohmann::json root;
   root["points"] = std::move(points);
   root["method"] = to_string(o.projection.options().method);

@@ -34,16 +34,6 @@ ProjectionOptions ProjectionFlags::options() const {
   return o;
 }
 
-const char* status_name(ProjectionStatus status) {
-  switch (status) {
-    case ProjectionStatus::converged: return "converged";
-    case ProjectionStatus::cloud_point: return "cloud-point";
-    case ProjectionStatus::iteration_cap: return "iteration-cap";
-    case ProjectionStatus::miss: return "miss";
-  }
-  return "miss";
-}
-
 void require_extension(const std::string& path, const std::string& ext) {
   std::string got = std::filesystem::path(path).extension().string();
   std::transform(got.begin(), got.end(), got.begin(), [](unsigned char c) { return std::tolower(c); });

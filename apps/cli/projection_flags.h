@@ -16,9 +16,6 @@ struct ProjectionFlags {
   ProjectionOptions options() const;
 };
 
-// The status names of the CLI's JSON: converged, cloud-point, iteration-cap, miss.
-const char* status_name(ProjectionStatus status);
-
 // Throws Error unless `path` ends in `ext` (case-insensitive).
 void require_extension(const std::string& path, const std::string& ext);
 

@@ -1,0 +1,115 @@
+// `cloudcurves serve CLOUD [--port P] [--host H] [--open]`: loads the cloud once and serves the web
+// app and its JSON API (apps/server, docs/web.md) until Ctrl-C.
+#include <cstdio>
+
+#include "cli_common.h"
+
+#ifdef CLOUDCURVES_HAVE_SERVER
+#include <cloudcurves/core/error.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <atomic>
+#include <filesystem>
+#include <thread>
+
+#include "server.h"
+
+extern char** environ;
+
+namespace cloudcurves::cli {
+
+namespace {
+
+struct ServeCommandOptions {
+  std::string cloud, host = "127.0.0.1";
+  int port = 8080;
+  bool open = false, log = false;
+  double max_body_mb = 8;
+  InputOptions input;
+};
+
+// Opens `url` in the desktop's browser (xdg-open), without a shell.
+void open_browser(const std::string& url, const GlobalOptions& global) {
+  pid_t pid;
+  const char* argv[] = {"xdg-open", url.c_str(), nullptr};
+  if (posix_spawnp(&pid, "xdg-open", nullptr, nullptr, const_cast<char* const*>(argv), environ) != 0) {
+    warn(global, "--open: cannot run xdg-open; open " + url + " yourself");
+    return;
+  }
+  std::thread([pid] { waitpid(pid, nullptr, 0); }).detach();
+}
+
+int run_serve(const ServeCommandOptions& o, const GlobalOptions& global) {
+  if (!(o.max_body_mb > 0 && o.max_body_mb <= 1024))
+    throw Error("serve: --max-body-mb=" + std::to_string(o.max_body_mb) + " is outside (0, 1024]");
+  // Ctrl-C and SIGTERM are taken by a waiting thread (blocked here before any thread starts, so
+  // every thread inherits the mask), which stops the server cleanly.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+
+  ProgressBar bar(global.progress());
+  LoadedCloud loaded = load(o.cloud, o.input, global, bar);
+  server::ServerOptions options;
+  options.host = o.host;
+  options.port = o.port;
+  options.max_body_bytes = static_cast<std::size_t>(o.max_body_mb * 1024 * 1024);
+  options.log_requests = o.log;
+  const std::size_t n = loaded.cloud.size();
+  server::Server server(std::move(loaded.cloud), std::filesystem::path(o.cloud).filename().string(), options);
+  server.bind();
+  std::printf("cloudcurves: serving %s (%zu points) at %s  (Ctrl-C stops)\n", o.cloud.c_str(), n, server.url().c_str());
+  std::fflush(stdout);
+  if (o.host != "127.0.0.1" && o.host != "localhost" && o.host != "::1")
+    warn(global, "--host " + o.host + ": the server is reachable from other computers; it has no authentication");
+  if (o.open) open_browser(server.url(), global);
+
+  std::atomic<bool> signalled{false};
+  std::thread waiter([&server, &signalled, stop_signals] {
+    int sig = 0;
+    sigwait(&stop_signals, &sig);
+    signalled = true;
+    server.stop();
+  });
+  const bool ok = server.listen();
+  if (!signalled) pthread_kill(waiter.native_handle(), SIGTERM);  // wake the waiter
+  waiter.join();
+  if (!ok && !signalled) throw Error("serve: listening failed");
+  if (!global.quiet) std::fprintf(stderr, "cloudcurves: stopped\n");
+  return 0;
+}
+
+}  // namespace
+
+Command add_serve_command(CLI::App& app, const GlobalOptions& global) {
+  auto options = std::make_shared<ServeCommandOptions>();
+  CLI::App* sub = app.add_subcommand("serve", "Serve the web app for drawing curves on the cloud in a browser (docs/web.md)");
+  sub->add_option("CLOUD", options->cloud, "Point cloud")->required();
+  sub->add_option("--port", options->port, "TCP port (0: any free port)")->check(CLI::Range(0, 65535))->capture_default_str();
+  sub->add_option("--host", options->host, "Address to listen on (127.0.0.1: this computer only)")->capture_default_str();
+  sub->add_flag("--open", options->open, "Open the page in the desktop's browser (xdg-open)");
+  sub->add_option("--max-body-mb", options->max_body_mb, "Largest request body accepted, MiB")->capture_default_str();
+  sub->add_flag("--log", options->log, "Print one line per request on stderr");
+  options->input.add_to(*sub);
+  return {sub, [options, &global] { return run_serve(*options, global); }};
+}
+
+}  // namespace cloudcurves::cli
+
+#else  // built without the server
+
+namespace cloudcurves::cli {
+Command add_serve_command(CLI::App& app, const GlobalOptions&) {
+  CLI::App* sub = app.add_subcommand("serve", "Not in this build (configured with CLOUDCURVES_BUILD_SERVER=OFF)");
+  sub->allow_extras();
+  return {sub, [] {
+            std::fprintf(stderr, "error: this cloudcurves was built without the server (CLOUDCURVES_BUILD_SERVER=OFF)\n");
+            return 2;
+          }};
+}
+}  // namespace cloudcurves::cli
+#endif

@@ -1,0 +1,87 @@
+#include "json_input.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace cloudcurves::app {
+
+namespace {
+constexpr std::uintmax_t kMaxJsonBytes = 256u << 20;  // a request file larger than this is a mistake
+
+nlohmann::json parse(std::string_view text, const std::string& source) {
+  try {
+    return nlohmann::json::parse(text.begin(), text.end());
+  } catch (const nlohmann::json::parse_error& e) {
+    throw JsonError(source, "", "byte " + std::to_string(e.byte) + ": invalid JSON");
+  } catch (const nlohmann::json::exception&) {  // out_of_range.406: a number overflows a double
+    throw JsonError(source, "", "invalid JSON: a number is out of range");
+  }
+}
+}  // namespace
+
+JsonInput::JsonInput(const std::string& path) : path_(path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw Error(path + ": no such file");
+  if (std::filesystem::file_size(path, ec) > kMaxJsonBytes) throw Error(path + ": larger than 256 MB; not a request file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open for reading");
+  std::stringstream text;
+  text << in.rdbuf();
+  root_ = parse(text.str(), path);
+}
+
+JsonInput JsonInput::from_text(std::string_view text, std::string source) {
+  JsonInput in;
+  in.root_ = parse(text, source);
+  in.path_ = std::move(source);
+  return in;
+}
+
+void JsonInput::fail(const std::string& where, const std::string& what) const { throw JsonError(path_, where, what); }
+
+const nlohmann::json& JsonInput::member(const nlohmann::json& j, const std::string& where, const std::string& key) const {
+  if (!j.is_object()) fail(where, "expected an object");
+  const auto it = j.find(key);
+  if (it == j.end()) fail(where, "missing member \"" + key + "\"");
+  return *it;
+}
+
+const nlohmann::json& JsonInput::array(const nlohmann::json& j, const std::string& where) const {
+  if (!j.is_array()) fail(where, "expected an array");
+  return j;
+}
+
+double JsonInput::number(const nlohmann::json& j, const std::string& where) const {
+  if (!j.is_number()) fail(where, "expected a number");
+  const double v = j.get<double>();
+  if (!std::isfinite(v)) fail(where, "not a finite number");
+  return v;
+}
+
+long long JsonInput::integer(const nlohmann::json& j, const std::string& where, long long min, long long max) const {
+  if (!j.is_number_integer()) fail(where, "expected an integer");
+  const long long v = j.is_number_unsigned() && j.get<unsigned long long>() > static_cast<unsigned long long>(max)
+                          ? max + 1  // out of range; keeps the check below simple
+                          : j.get<long long>();
+  if (v < min || v > max) fail(where, std::to_string(v) + " is outside [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+  return v;
+}
+
+const std::string& JsonInput::string(const nlohmann::json& j, const std::string& where) const {
+  if (!j.is_string()) fail(where, "expected a string");
+  return j.get_ref<const std::string&>();
+}
+
+bool JsonInput::boolean(const nlohmann::json& j, const std::string& where) const {
+  if (!j.is_boolean()) fail(where, "expected true or false");
+  return j.get<bool>();
+}
+
+Vec3d JsonInput::vec3(const nlohmann::json& j, const std::string& where) const {
+  if (!j.is_array() || j.size() != 3) fail(where, "expected [x, y, z] of finite numbers");
+  return {number(j[0], where + "/0"), number(j[1], where + "/1"), number(j[2], where + "/2")};
+}
+
+}  // namespace cloudcurves::app

@@ -1,0 +1,61 @@
+#pragma once
+// The JSON request and response shapes shared by `cloudcurves project` / `draw` and the server's
+// /api/project and /api/curves: rays, cameras with pixels (SPEC A.4), design polylines, and
+// projection results. Coordinates in these documents are world coordinates.
+#include <cloudcurves/draw/draw_curve.h>
+#include <cloudcurves/project/camera.h>
+#include <cloudcurves/project/projection.h>
+
+#include <array>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "json_input.h"
+
+namespace cloudcurves::app {
+
+// Status names in the JSON documents: converged, cloud-point, iteration-cap, miss.
+const char* status_name(ProjectionStatus status);
+
+// Mode names of the CLI and the API: explicit, subdivide, smooth, spline, smooth-spline.
+const char* mode_name(DrawMode mode);
+// The inverse of mode_name; throws Error naming the value and the accepted names.
+DrawMode parse_mode_name(const std::string& name);
+
+nlohmann::json vec3_json(const Vec3d& p);
+
+// {"view": [16], "projection": [16], "viewport": [x, y, width, height]}: OpenGL / three.js
+// column-major matrices, viewport from the top-left in pixels (camera.h).
+struct Camera {
+  std::array<double, 16> view{}, projection{};
+  Viewport viewport;
+};
+Camera parse_camera(const JsonInput& in, const nlohmann::json& j, const std::string& where);
+
+// Camera rays (SPEC A.4) through the pixels [[px, py], ...] at `where`; a pixel that cannot be
+// unprojected is a JsonError at its index.
+std::vector<Ray> rays_from_pixels(const JsonInput& in, const Camera& camera, const nlohmann::json& pixels,
+                                  const std::string& where);
+
+// [{"p": [x, y, z], "n": [x, y, z]}, ...] at `where`; a zero direction is refused.
+std::vector<Ray> parse_rays(const JsonInput& in, const nlohmann::json& list, const std::string& where);
+
+// One design polyline of a DESIGN.json: {"id"?: string | integer, "vertices": [[x, y, z], ...],
+// "directions": [[x, y, z], ...] | "direction": [x, y, z]} or {"id"?, "pixels": [[px, py], ...]}
+// when `camera` (the document's top-level "camera") is given. World coordinates.
+struct DesignEntry {
+  std::string id;
+  DesignPolyline polyline;
+};
+DesignEntry parse_polyline(const JsonInput& in, const nlohmann::json& item, const std::string& where,
+                           const nlohmann::json* camera, std::size_t min_vertices = 2);
+
+// The whole {"camera"?: ..., "polylines": [...]} document; at least one polyline of at least
+// `min_vertices` vertices each.
+std::vector<DesignEntry> parse_design(const JsonInput& in, std::size_t min_vertices = 2);
+
+// {"p": [x, y, z] (world) or null for a miss, "iterations", "subcloud", "status"}.
+nlohmann::json projection_json(const ProjectionResult& result, const Vec3d& origin);
+
+}  // namespace cloudcurves::app

@@ -1,0 +1,88 @@
+#pragma once
+// The server's curves: each a design (vertices with projection directions, world coordinates) and
+// drawing parameters, and the curve last drawn from it onto the cloud (SPEC A.5-A.7). Shared by
+// every client (browser tab) of one server. Drawing runs outside the lock, so long curves never
+// block other requests; of two overlapping updates of one curve, the one that started last wins.
+#include <cloudcurves/draw/draw_curve.h>
+#include <cloudcurves/export/curves.h>
+
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "json_input.h"
+
+namespace cloudcurves::server {
+
+struct CurveLimits {
+  std::size_t max_curves = 256;      // curves in the store
+  std::size_t max_vertices = 4096;   // design vertices per curve
+  std::size_t max_nodes = 100000;    // DrawOptions::max_nodes
+};
+
+struct CurveSpec {
+  std::string id;                   // [A-Za-z0-9_.-]{1,64}; empty on create: the store names it
+  std::vector<Vec3d> vertices;      // world coordinates; 0 or 1 vertices is an incomplete curve
+  std::vector<Vec3d> directions;    // one per vertex
+  DrawMode mode = DrawMode::smooth_spline;
+  double gamma = 0.5;
+  int degree = 3;
+  ProjectionMethod method = ProjectionMethod::robust;
+};
+
+class CurveStore {
+ public:
+  // `context` (the loaded cloud's) must outlive the store.
+  CurveStore(const ProjectionContext& context, const CurveLimits& limits);
+
+  // A curve request: {"id"?, "vertices", "directions" | "direction", "mode"?, "gamma"?,
+  // "degree"?, "method"?} or {"camera", "pixels"} instead of vertices and directions. Throws
+  // JsonError naming the faulty value.
+  CurveSpec parse(const app::JsonInput& in, const nlohmann::json& j, const std::string& where) const;
+
+  // Each returns the curve as stored afterwards (see curve_json). Throw HttpError: 404 unknown
+  // id, 409 id taken, 413 too many curves, 422 a design the library refuses (message from it).
+  nlohmann::json create(CurveSpec spec);
+  nlohmann::json update(const std::string& id, CurveSpec spec);
+  void remove(const std::string& id);
+  nlohmann::json get(const std::string& id) const;
+  nlohmann::json list() const;  // {"curves": [...]} in creation order
+
+  // {"polylines": [...]}: a DESIGN.json that `cloudcurves draw` reads, with mode/gamma/degree.
+  nlohmann::json design() const;
+  // Replaces every curve at once (all drawn first; nothing changes if one fails).
+  nlohmann::json replace_all(std::vector<CurveSpec> specs);
+
+  // The drawn curves with at least 2 points, for write_curves; `ids` empty: all.
+  std::vector<ExportedCurve> exported(const std::vector<std::string>& ids) const;
+
+  static bool valid_id(const std::string& id);
+
+ private:
+  struct Drawn {
+    nlohmann::json json;    // the response for this revision
+    ExportedCurve curve;    // world coordinates; points empty when fewer than 2
+  };
+  struct Entry {
+    CurveSpec spec;
+    std::uint64_t revision = 0;
+    std::uint64_t order = 0;
+    Drawn drawn;
+  };
+  Drawn draw(const CurveSpec& spec, std::uint64_t revision) const;
+  std::vector<const Entry*> ordered() const;  // caller holds mutex_
+
+  const ProjectionContext& context_;
+  CurveLimits limits_;
+  mutable std::mutex mutex_;
+  std::map<std::string, Entry> curves_;
+  std::atomic<std::uint64_t> next_revision_{1};
+  std::uint64_t next_order_ = 1;
+  std::uint64_t next_name_ = 1;
+};
+
+}  // namespace cloudcurves::server

@@ -1,0 +1,108 @@
+#pragma once
+// The feature-line panel's extension point (SPEC Part B over HTTP). The server runs feature
+// extraction as background jobs (newest parameters win: starting a job cancels the one running),
+// reports their progress and keeps the last finished result for display and export. What a job
+// computes is a FeatureBackend; a build without one answers the /api/features endpoints with 501.
+//
+// To connect Part B: implement FeatureBackend::extract over the library's feature functions and
+// return a factory from make_feature_backend() in feature_jobs.cpp (or pass one in ServerOptions).
+#include <cloudcurves/core/cloud.h>
+#include <cloudcurves/core/progress.h>
+#include <cloudcurves/index/kdtree.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace cloudcurves::server {
+
+// The panel's parameters (SPEC B.1-B.6), as the front end sends them.
+struct FeatureParams {
+  double sigma = 0.3;              // B.5 curvature threshold (1/length, the cloud's unit)
+  int neighbours = 30;             // M of B.1
+  double slice_spacings = 2;       // B.6 slab thickness d, in mean point spacings
+  bool axes[3] = {true, true, false};  // B.6 slicing axes X, Y, Z
+  int smoothing_iterations = 5;    // B.3
+  double angle_deg = 35;           // B.2 angle criterion
+  double min_length_spacings = 0;  // B.6 lines shorter than this are removed (spacings); 0 keeps all
+};
+
+struct FeatureLine {
+  std::string kind;           // "ridge" or "valley"
+  std::vector<Vec3d> points;  // world coordinates, at least 2
+  double strength = 0;        // B.7.2 mean curvature magnitude K(l), for line weights
+};
+
+struct FeatureResult {
+  std::vector<FeatureLine> lines;
+};
+
+// One computation over one cloud. extract() runs on a job thread; it calls progress (stage,
+// fraction) now and then and returns early (anything) once `cancelled` is true. Errors in the
+// parameters throw cloudcurves::Error (the job then fails with that message).
+class FeatureBackend {
+ public:
+  virtual ~FeatureBackend() = default;
+  virtual FeatureResult extract(const FeatureParams& params, const ProgressFn& progress,
+                                const std::atomic<bool>& cancelled) = 0;
+};
+
+// Builds a backend for a loaded cloud (local frame; world = cloud.origin + point) and its tree,
+// which outlive it.
+using FeatureBackendFactory = std::function<std::unique_ptr<FeatureBackend>(const Cloud& cloud, const KdTree& tree)>;
+
+// The factory of this build: empty until Part B lands.
+FeatureBackendFactory make_feature_backend();
+
+enum class JobState { running, done, failed, cancelled };
+const char* to_string(JobState state);
+
+struct JobSnapshot {
+  std::uint64_t id = 0;
+  JobState state = JobState::running;
+  std::string stage;
+  double progress = 0;
+  std::string error;
+  double seconds = 0;
+  FeatureParams params;
+  std::shared_ptr<const FeatureResult> result;  // when done
+};
+
+// Runs jobs one at a time, in order, on one worker thread, so a backend never sees two extract()
+// calls at once; start() never waits. Thread-safe.
+class FeatureJobs {
+ public:
+  explicit FeatureJobs(std::unique_ptr<FeatureBackend> backend);
+  ~FeatureJobs();  // cancels and joins the running job
+  FeatureJobs(const FeatureJobs&) = delete;
+  FeatureJobs& operator=(const FeatureJobs&) = delete;
+
+  // Cancels the running job, if any, and starts one; returns its id.
+  std::uint64_t start(const FeatureParams& params);
+  // The job `id` (kept: the last 16), or false when unknown.
+  bool snapshot(std::uint64_t id, JobSnapshot& out) const;
+  // The most recent job that finished with a result, or false.
+  bool latest_done(JobSnapshot& out) const;
+  bool cancel(std::uint64_t id);
+
+ private:
+  struct Job;
+  void work();
+  std::unique_ptr<FeatureBackend> backend_;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::map<std::uint64_t, std::shared_ptr<Job>> jobs_;
+  std::shared_ptr<Job> pending_, running_, latest_done_;
+  std::uint64_t next_id_ = 1;
+  bool stop_ = false;
+  std::thread worker_;
+};
+
+}  // namespace cloudcurves::server

@@ -1,0 +1,551 @@
+#include "server.h"
+
+#include <cloudcurves/core/error.h>
+#include <cloudcurves/export/curves.h>
+#include <cloudcurves/index/kdtree.h>
+#include <cloudcurves/project/projection.h>
+#include <stdlib.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <httplib.h>
+#include <new>
+#include <sstream>
+#include <thread>
+
+#include "curve_store.h"
+#include "http_error.h"
+#include "requests.h"
+
+namespace cloudcurves::server {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kJson = "application/json";
+
+void send_json(httplib::Response& res, const nlohmann::json& j, int status = 200) {
+  res.status = status;
+  res.set_content(j.dump(), kJson);
+}
+
+void send_error(httplib::Response& res, int status, const std::string& message, const std::string& pointer = {}) {
+  nlohmann::json j = {{"error", message}, {"status", status}};
+  if (!pointer.empty()) j["path"] = pointer;
+  send_json(res, j, status);
+}
+
+bool is_loopback_host(const std::string& host) {
+  return host == "localhost" || host == "::1" || host == "[::1]" || host.rfind("127.", 0) == 0;
+}
+
+// The host part of a Host header ("127.0.0.1:8080" -> "127.0.0.1", "[::1]:80" -> "[::1]").
+std::string host_of(const std::string& header) {
+  if (!header.empty() && header[0] == '[') {
+    const auto end = header.find(']');
+    return end == std::string::npos ? header : header.substr(0, end + 1);
+  }
+  return header.substr(0, header.find(':'));
+}
+
+// A positive integer query parameter, or `fallback` when absent.
+std::size_t size_param(const httplib::Request& req, const char* name, std::size_t fallback, std::size_t max) {
+  if (!req.has_param(name)) return fallback;
+  const std::string v = req.get_param_value(name);
+  if (v.empty() || v.size() > 12 || !std::all_of(v.begin(), v.end(), [](unsigned char c) { return std::isdigit(c); }))
+    throw HttpError(400, std::string("query parameter ") + name + "=\"" + v + "\": expected a positive integer");
+  const std::size_t n = std::stoull(v);
+  if (n == 0 || n > max)
+    throw HttpError(400, std::string("query parameter ") + name + "=" + v + ": expected 1 to " + std::to_string(max));
+  return n;
+}
+
+// Evenly spread indices: floor(j * n / m), j < m (all n when m >= n). Point buffers, colours and
+// fields of one m line up.
+std::vector<std::size_t> decimate(std::size_t n, std::size_t m) {
+  m = std::min(m, n);
+  std::vector<std::size_t> idx(m);
+  for (std::size_t j = 0; j < m; ++j)
+    idx[j] = static_cast<std::size_t>(static_cast<std::uint64_t>(j) * n / m);  // n, m < 2^32: no overflow
+  return idx;
+}
+
+std::vector<std::string> split_ids(const std::string& s) {
+  std::vector<std::string> ids;
+  std::stringstream in(s);
+  std::string id;
+  while (std::getline(in, id, ','))
+    if (!id.empty()) ids.push_back(id);
+  return ids;
+}
+
+FeatureParams parse_feature_params(const app::JsonInput& in) {
+  const nlohmann::json& j = in.root();
+  if (!j.is_object()) in.fail("", "expected an object");
+  FeatureParams p;
+  if (j.contains("sigma")) {
+    p.sigma = in.number(j["sigma"], "/sigma");
+    if (p.sigma < 0) in.fail("/sigma", "must be >= 0");
+  }
+  if (j.contains("neighbours")) p.neighbours = static_cast<int>(in.integer(j["neighbours"], "/neighbours", 7, 200));
+  if (j.contains("slice_spacings")) {
+    p.slice_spacings = in.number(j["slice_spacings"], "/slice_spacings");
+    if (!(p.slice_spacings > 0 && p.slice_spacings <= 1000)) in.fail("/slice_spacings", "expected (0, 1000]");
+  }
+  if (j.contains("smoothing_iterations"))
+    p.smoothing_iterations = static_cast<int>(in.integer(j["smoothing_iterations"], "/smoothing_iterations", 0, 100));
+  if (j.contains("angle_deg")) {
+    p.angle_deg = in.number(j["angle_deg"], "/angle_deg");
+    if (!(p.angle_deg >= 0 && p.angle_deg < 180)) in.fail("/angle_deg", "expected [0, 180)");
+  }
+  if (j.contains("min_length_spacings")) {
+    p.min_length_spacings = in.number(j["min_length_spacings"], "/min_length_spacings");
+    if (p.min_length_spacings < 0) in.fail("/min_length_spacings", "must be >= 0");
+  }
+  if (j.contains("axes")) {
+    const auto& a = in.array(j["axes"], "/axes");
+    p.axes[0] = p.axes[1] = p.axes[2] = false;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const std::string& name = in.string(a[i], "/axes/" + std::to_string(i));
+      if (name != "x" && name != "y" && name != "z") in.fail("/axes/" + std::to_string(i), "expected \"x\", \"y\" or \"z\"");
+      p.axes[name[0] - 'x'] = true;
+    }
+    if (!p.axes[0] && !p.axes[1] && !p.axes[2]) in.fail("/axes", "no axis");
+  }
+  return p;
+}
+
+nlohmann::json params_json(const FeatureParams& p) {
+  nlohmann::json axes = nlohmann::json::array();
+  for (int a = 0; a < 3; ++a)
+    if (p.axes[a]) axes.push_back(std::string(1, static_cast<char>('x' + a)));
+  return {{"sigma", p.sigma},
+          {"neighbours", p.neighbours},
+          {"slice_spacings", p.slice_spacings},
+          {"axes", axes},
+          {"smoothing_iterations", p.smoothing_iterations},
+          {"angle_deg", p.angle_deg},
+          {"min_length_spacings", p.min_length_spacings}};
+}
+
+nlohmann::json job_json(const JobSnapshot& s) {
+  nlohmann::json j = {{"id", s.id},         {"state", to_string(s.state)}, {"stage", s.stage},
+                      {"progress", s.progress}, {"seconds", s.seconds},     {"params", params_json(s.params)}};
+  if (!s.error.empty()) j["error"] = s.error;
+  if (s.result) {
+    nlohmann::json lines = nlohmann::json::array();
+    for (const FeatureLine& l : s.result->lines) {
+      nlohmann::json pts = nlohmann::json::array();
+      for (const auto& p : l.points) pts.push_back(app::vec3_json(p));
+      lines.push_back({{"kind", l.kind}, {"strength", l.strength}, {"points", std::move(pts)}});
+    }
+    j["lines"] = std::move(lines);
+  }
+  return j;
+}
+
+}  // namespace
+
+struct Server::Impl {
+  ServerOptions options;
+  std::string name;
+  Cloud cloud;
+  KdTree tree;
+  ProjectionContext context;
+  CurveStore curves;
+  std::unique_ptr<FeatureJobs> features;
+  const AssetTable* assets;
+  httplib::Server http;
+  fs::path scratch;  // private temporary folder for exports
+  std::atomic<std::uint64_t> export_counter{0};
+  std::atomic<int> port{-1};
+  std::thread thread;
+  std::once_flag scratch_once;
+
+  Impl(Cloud c, std::string n, ServerOptions o)
+      : options(std::move(o)),
+        name(std::move(n)),
+        cloud(std::move(c)),
+        tree(index_cloud(cloud)),
+        context(cloud, tree),
+        curves(context, CurveLimits{options.max_curves, options.max_vertices, options.max_curve_nodes}),
+        assets(options.assets ? options.assets : &embedded_assets()) {
+    FeatureBackendFactory factory = options.features ? options.features : make_feature_backend();
+    if (factory) {
+      std::unique_ptr<FeatureBackend> backend = factory(cloud, tree);
+      if (backend) features = std::make_unique<FeatureJobs>(std::move(backend));
+    }
+    routes();
+  }
+
+  ~Impl() {
+    std::error_code ec;
+    if (!scratch.empty()) fs::remove_all(scratch, ec);
+  }
+
+  // Runs a handler, turning exceptions into JSON errors; the server keeps running whatever it throws.
+  template <class F>
+  httplib::Server::Handler guard(F f) {
+    return [this, f](const httplib::Request& req, httplib::Response& res) {
+      try {
+        check_request(req);
+        f(req, res);
+      } catch (const HttpError& e) {
+        send_error(res, e.status(), e.what(), e.pointer());
+      } catch (const app::JsonError& e) {
+        send_error(res, 400, e.what(), e.pointer());
+      } catch (const Error& e) {
+        send_error(res, 400, e.what());
+      } catch (const std::bad_alloc&) {
+        send_error(res, 503, "out of memory");
+      } catch (const std::exception& e) {
+        send_error(res, 500, std::string("internal error: ") + e.what());
+      }
+    };
+  }
+
+  void check_request(const httplib::Request& req) const {
+    if (is_loopback_host(options.host)) {
+      const std::string host = host_of(req.get_header_value("Host"));
+      if (!is_loopback_host(host))
+        throw HttpError(403, "Host \"" + req.get_header_value("Host") + "\" is not this computer (the server answers " +
+                                 "loopback names only)");
+    }
+    if (req.method == "POST" || req.method == "PUT" || req.method == "DELETE") {
+      if (req.has_header("Origin")) {
+        const std::string origin = req.get_header_value("Origin");
+        if (origin != "http://" + req.get_header_value("Host"))
+          throw HttpError(403, "cross-origin request from \"" + origin + "\" refused");
+      }
+      if (req.method != "DELETE" && req.get_header_value("Content-Type").rfind(kJson, 0) != 0)
+        throw HttpError(415, "expected Content-Type: application/json");
+    }
+  }
+
+  app::JsonInput body(const httplib::Request& req) const { return app::JsonInput::from_text(req.body, "request"); }
+
+  const std::string& scratch_dir() {
+    std::call_once(scratch_once, [this] {
+      std::string templ = (fs::temp_directory_path() / "cloudcurves-serve-XXXXXX").string();
+      if (mkdtemp(templ.data()) == nullptr) throw Error("serve: cannot create a temporary folder for exports");
+      scratch = templ;
+    });
+    return scratch.native();
+  }
+
+  nlohmann::json info() const {
+    const Box3d box = bounding_box(cloud);
+    nlohmann::json fields = nlohmann::json::array();
+    for (const auto& f : cloud.fields) fields.push_back(f.name);
+    return {{"name", name},
+            {"points", cloud.size()},
+            {"origin", app::vec3_json(cloud.origin)},
+            {"bbox", {{"min", app::vec3_json(box.min)}, {"max", app::vec3_json(box.max)}}},
+            {"spacing", context.spacing()},
+            {"colours", cloud.has_colours()},
+            {"fields", fields},
+            {"modes", {"explicit", "subdivide", "smooth", "spline", "smooth-spline"}},
+            {"methods", {"robust", "paper"}},
+            {"formats", {"obj", "ply", "json", "svg", "dxf"}},
+            {"defaults", {{"mode", "smooth-spline"}, {"gamma", 0.5}, {"degree", 3}, {"method", "robust"}}},
+            {"limits",
+             {{"max_body_bytes", options.max_body_bytes},
+              {"max_curves", options.max_curves},
+              {"max_vertices", options.max_vertices},
+              {"max_rays", options.max_rays}}},
+            {"features", {{"available", features != nullptr}}},
+            {"version", "0.1.0"}};
+  }
+
+  void features_or_501() const {
+    if (!features)
+      throw HttpError(501, "feature lines are not available in this build (SPEC Part B is not merged yet)");
+  }
+
+  void export_curves(const httplib::Request& req, httplib::Response& res) {
+    const std::string format = req.has_param("format") ? req.get_param_value("format") : "obj";
+    if (format != "obj" && format != "ply" && format != "json" && format != "svg" && format != "dxf")
+      throw HttpError(400, "format=\"" + format + "\": expected obj, ply, json, svg or dxf");
+    std::vector<ExportedCurve> list = curves.exported(split_ids(req.get_param_value("ids")));
+    const bool with_lines = !req.has_param("lines") || req.get_param_value("lines") != "0";
+    if (with_lines && features) {
+      JobSnapshot s;
+      if (features->latest_done(s) && s.result) {
+        std::size_t k = 0;
+        for (const FeatureLine& l : s.result->lines) {
+          ExportedCurve c;
+          c.id = l.kind + "_" + std::to_string(k++);
+          c.points = l.points;
+          c.status = l.kind;
+          list.push_back(std::move(c));
+        }
+      }
+    }
+    if (list.empty()) throw HttpError(409, "nothing to export: no curve has 2 or more points yet");
+    const fs::path file = fs::path(scratch_dir()) / ("export-" + std::to_string(export_counter++) + "." + format);
+    CurveExportOptions eo;
+    eo.background = &cloud;
+    eo.json_extra = nlohmann::json{{"cloud", name}}.dump();
+    write_curves(file.string(), list, eo);
+    std::string bytes;
+    {
+      std::ifstream in(file, std::ios::binary);
+      std::stringstream ss;
+      ss << in.rdbuf();
+      bytes = ss.str();
+    }
+    std::error_code ec;
+    fs::remove(file, ec);
+    const char* mime = format == "json"  ? kJson
+                       : format == "svg" ? "image/svg+xml"
+                       : format == "dxf" ? "application/dxf"
+                       : format == "ply" ? "application/octet-stream"
+                                         : "text/plain";
+    res.set_header("Content-Disposition", "attachment; filename=\"curves." + format + "\"");
+    res.set_content(bytes, mime);
+  }
+
+  void routes() {
+    httplib::Server& s = http;
+    s.Get("/api/info", guard([this](const httplib::Request&, httplib::Response& res) { send_json(res, info()); }));
+
+    s.Get("/api/points", guard([this](const httplib::Request& req, httplib::Response& res) {
+      const auto idx = decimate(cloud.size(), size_param(req, "max", cloud.size(), 1u << 30));
+      std::string bytes(idx.size() * 12, '\0');
+      float* out = reinterpret_cast<float*>(bytes.data());
+      for (std::size_t j = 0; j < idx.size(); ++j) std::memcpy(out + 3 * j, cloud.points[idx[j]].data(), 12);
+      res.set_header("X-Point-Count", std::to_string(idx.size()));
+      res.set_header("X-Total-Points", std::to_string(cloud.size()));
+      res.set_content(bytes, "application/octet-stream");
+    }));
+
+    s.Get("/api/colours", guard([this](const httplib::Request& req, httplib::Response& res) {
+      if (!cloud.has_colours()) throw HttpError(404, "the cloud has no colours");
+      const auto idx = decimate(cloud.size(), size_param(req, "max", cloud.size(), 1u << 30));
+      std::string bytes(idx.size() * 3, '\0');
+      for (std::size_t j = 0; j < idx.size(); ++j) {
+        const Rgb8 c = cloud.colours[idx[j]];
+        bytes[3 * j] = static_cast<char>(c.r);
+        bytes[3 * j + 1] = static_cast<char>(c.g);
+        bytes[3 * j + 2] = static_cast<char>(c.b);
+      }
+      res.set_content(bytes, "application/octet-stream");
+    }));
+
+    s.Get("/api/field", guard([this](const httplib::Request& req, httplib::Response& res) {
+      const std::string field_name = req.get_param_value("name");
+      const ScalarField* f = cloud.field(field_name);
+      if (f == nullptr) throw HttpError(404, "no field \"" + field_name + "\"");
+      const auto idx = decimate(cloud.size(), size_param(req, "max", cloud.size(), 1u << 30));
+      std::string bytes(idx.size() * 4, '\0');
+      float* out = reinterpret_cast<float*>(bytes.data());
+      for (std::size_t j = 0; j < idx.size(); ++j) out[j] = f->values[idx[j]];
+      res.set_content(bytes, "application/octet-stream");
+    }));
+
+    s.Post("/api/project", guard([this](const httplib::Request& req, httplib::Response& res) {
+      const app::JsonInput in = body(req);
+      const nlohmann::json& j = in.root();
+      if (!j.is_object()) in.fail("", "expected an object");
+      std::vector<Ray> rays;
+      const bool from_pixels = j.contains("pixels");
+      const std::size_t count = from_pixels ? in.array(j["pixels"], "/pixels").size()
+                                            : in.array(in.member(j, "", "rays"), "/rays").size();
+      if (count > options.max_rays)
+        throw HttpError(413, std::to_string(count) + " rays; at most " + std::to_string(options.max_rays),
+                        from_pixels ? "/pixels" : "/rays");
+      if (from_pixels) {
+        const app::Camera camera = app::parse_camera(in, in.member(j, "", "camera"), "/camera");
+        rays = app::rays_from_pixels(in, camera, j["pixels"], "/pixels");
+      } else {
+        rays = app::parse_rays(in, j["rays"], "/rays");
+      }
+      ProjectionOptions po;
+      if (j.contains("method")) {
+        const std::string& m = in.string(j["method"], "/method");
+        if (m != "paper" && m != "robust") in.fail("/method", "expected \"paper\" or \"robust\"");
+        po.method = m == "paper" ? ProjectionMethod::paper : ProjectionMethod::robust;
+      }
+      std::vector<Ray> local;
+      local.reserve(rays.size());
+      for (const Ray& r : rays) local.push_back(world_to_local(r, cloud.origin));
+      const std::vector<ProjectionResult> results = project_points(context, local, po);
+      nlohmann::json points = nlohmann::json::array();
+      for (const auto& r : results) points.push_back(app::projection_json(r, cloud.origin));
+      nlohmann::json out = {{"points", std::move(points)}, {"method", to_string(po.method)}};
+      if (from_pixels) {
+        nlohmann::json rj = nlohmann::json::array();
+        for (const Ray& r : rays)
+          rj.push_back({{"p", app::vec3_json(r.origin)}, {"n", app::vec3_json(r.direction.normalized())}});
+        out["rays"] = std::move(rj);
+      }
+      send_json(res, out);
+    }));
+
+    s.Get("/api/curves", guard([this](const httplib::Request&, httplib::Response& res) { send_json(res, curves.list()); }));
+    s.Post("/api/curves", guard([this](const httplib::Request& req, httplib::Response& res) {
+      const app::JsonInput in = body(req);
+      send_json(res, curves.create(curves.parse(in, in.root(), "")), 201);
+    }));
+    const std::string id_pattern = "/api/curves/([A-Za-z0-9_.-]{1,64})";
+    s.Get(id_pattern, guard([this](const httplib::Request& req, httplib::Response& res) {
+      send_json(res, curves.get(req.matches[1]));
+    }));
+    s.Put(id_pattern, guard([this](const httplib::Request& req, httplib::Response& res) {
+      const app::JsonInput in = body(req);
+      send_json(res, curves.update(req.matches[1], curves.parse(in, in.root(), "")));
+    }));
+    s.Delete(id_pattern, guard([this](const httplib::Request& req, httplib::Response& res) {
+      curves.remove(req.matches[1]);
+      send_json(res, {{"deleted", std::string(req.matches[1])}});
+    }));
+
+    s.Get("/api/design", guard([this](const httplib::Request&, httplib::Response& res) {
+      nlohmann::json d = curves.design();
+      d["cloud"] = name;
+      send_json(res, d);
+    }));
+    s.Put("/api/design", guard([this](const httplib::Request& req, httplib::Response& res) {
+      const app::JsonInput in = body(req);
+      const nlohmann::json& j = in.root();
+      const auto& list = in.array(in.member(j, "", "polylines"), "/polylines");
+      std::vector<CurveSpec> specs;
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        const std::string where = "/polylines/" + std::to_string(i);
+        nlohmann::json item = list[i];
+        // A DESIGN.json keeps one camera for all pixel polylines at the top; curves keep it beside.
+        if (item.is_object() && item.contains("pixels") && !item.contains("camera") && j.contains("camera"))
+          item["camera"] = j["camera"];
+        specs.push_back(curves.parse(in, item, where));
+      }
+      send_json(res, curves.replace_all(std::move(specs)));
+    }));
+
+    s.Get("/api/export", guard([this](const httplib::Request& req, httplib::Response& res) { export_curves(req, res); }));
+
+    s.Get("/api/features", guard([this](const httplib::Request&, httplib::Response& res) {
+      features_or_501();
+      nlohmann::json j = {{"available", true}, {"defaults", params_json(FeatureParams{})}};
+      JobSnapshot latest;
+      if (features->latest_done(latest)) j["latest"] = latest.id;
+      send_json(res, j);
+    }));
+    s.Post("/api/features", guard([this](const httplib::Request& req, httplib::Response& res) {
+      features_or_501();
+      const FeatureParams params = parse_feature_params(body(req));
+      const std::uint64_t id = features->start(params);
+      send_json(res, {{"job", id}, {"url", "/api/features/jobs/" + std::to_string(id)}}, 202);
+    }));
+    s.Get("/api/features/jobs/([0-9]{1,18})", guard([this](const httplib::Request& req, httplib::Response& res) {
+      features_or_501();
+      JobSnapshot snap;
+      if (!features->snapshot(std::stoull(req.matches[1]), snap))
+        throw HttpError(404, "no feature job " + std::string(req.matches[1]));
+      send_json(res, job_json(snap));
+    }));
+    s.Delete("/api/features/jobs/([0-9]{1,18})", guard([this](const httplib::Request& req, httplib::Response& res) {
+      features_or_501();
+      if (!features->cancel(std::stoull(req.matches[1])))
+        throw HttpError(404, "no feature job " + std::string(req.matches[1]));
+      send_json(res, {{"cancelled", std::stoull(req.matches[1])}});
+    }));
+
+    // Everything else under GET: the embedded front end, by exact path.
+    s.Get(".*", guard([this](const httplib::Request& req, httplib::Response& res) {
+      if (req.path.rfind("/api/", 0) == 0) throw HttpError(404, "no API endpoint " + req.path);
+      const Asset* a = find_asset(*assets, req.path);
+      if (a == nullptr && (req.path == "/" || req.path == "/index.html")) {
+        res.set_content(std::string(fallback_page()), "text/html; charset=utf-8");
+        return;
+      }
+      if (a == nullptr) throw HttpError(404, "not found: " + req.path);
+      res.set_header("Cache-Control", "no-cache");
+      res.set_content(reinterpret_cast<const char*>(a->data), a->size, a->mime);
+    }));
+
+    s.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+      if (!res.body.empty()) return;
+      std::string message = res.status == 413 ? "request body too large"
+                            : res.status == 404 ? "not found: " + req.path
+                            : res.status == 400 ? "bad request"
+                                                : "HTTP error " + std::to_string(res.status);
+      send_error(res, res.status, message);
+    });
+    s.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
+      send_error(res, 500, "internal error");
+    });
+    s.set_post_routing_handler([](const httplib::Request& req, httplib::Response& res) {
+      res.set_header("X-Content-Type-Options", "nosniff");
+      if (req.path.rfind("/api/", 0) == 0) res.set_header("Cache-Control", "no-store");
+    });
+    if (options.log_requests)
+      s.set_logger([](const httplib::Request& req, const httplib::Response& res) {
+        std::fprintf(stderr, "%s %s -> %d\n", req.method.c_str(), req.path.c_str(), res.status);
+      });
+    s.set_payload_max_length(options.max_body_bytes);
+    s.set_keep_alive_timeout(2);
+    s.set_read_timeout(10);
+    s.set_write_timeout(30);
+    const int threads = std::max(4, options.http_threads);
+    s.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
+  }
+};
+
+Server::Server(Cloud cloud, std::string name, ServerOptions options) {
+  if (cloud.empty()) throw Error("serve: the cloud has no points");
+  impl_ = std::make_unique<Impl>(std::move(cloud), std::move(name), std::move(options));
+}
+
+Server::~Server() {
+  stop();
+  if (impl_->thread.joinable()) impl_->thread.join();
+}
+
+int Server::bind() {
+  if (impl_->port >= 0) return impl_->port;
+  const ServerOptions& o = impl_->options;
+  if (o.port < 0 || o.port > 65535) throw Error("serve: --port=" + std::to_string(o.port) + " is outside [0, 65535]");
+  int port = -1;
+  if (o.port == 0) {
+    port = impl_->http.bind_to_any_port(o.host);
+  } else if (impl_->http.bind_to_port(o.host, o.port)) {
+    port = o.port;
+  }
+  if (port <= 0)
+    throw Error("serve: cannot listen on " + o.host + ":" + std::to_string(o.port) +
+                " (address in use or not this computer's; try --port 0 for any free port)");
+  impl_->port = port;
+  return port;
+}
+
+bool Server::listen() {
+  bind();
+  return impl_->http.listen_after_bind();
+}
+
+void Server::start() {
+  bind();
+  impl_->thread = std::thread([this] { impl_->http.listen_after_bind(); });
+  for (int i = 0; i < 500 && !impl_->http.is_running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  if (!impl_->http.is_running()) throw Error("serve: the server did not start");
+}
+
+void Server::stop() { impl_->http.stop(); }
+
+int Server::port() const { return impl_->port; }
+
+std::string Server::url() const {
+  const std::string& h = impl_->options.host;
+  const std::string host = h == "0.0.0.0" ? "127.0.0.1" : h.find(':') != std::string::npos ? "[" + h + "]" : h;
+  return "http://" + host + ":" + std::to_string(impl_->port) + "/";
+}
+
+const Cloud& Server::cloud() const { return impl_->cloud; }
+
+}  // namespace cloudcurves::server

@@ -1,0 +1,65 @@
+#pragma once
+// `cloudcurves serve`: an HTTP server over the library for one loaded cloud. It keeps the cloud,
+// its k-d tree and projection context in memory, serves the front end (assets.h) and a JSON API
+// (docs/web.md): cloud info and point buffers, projection of rays and camera clicks (SPEC A.1-A.4),
+// curves drawn onto the cloud (SPEC A.5-A.7), design save/load, export (OBJ, PLY, JSON, SVG, DXF)
+// and feature-line jobs (feature_jobs.h; 501 until SPEC Part B is in).
+//
+// Robustness: request bodies over max_body_bytes get 413; bad JSON, non-finite numbers, unknown
+// ids and refused designs get a 4xx JSON error naming the JSON path; handlers run on a thread
+// pool, curves are drawn outside the store's lock, feature jobs on their own thread; only the
+// embedded assets and the API are reachable (no file is opened for a request). Bound to a loopback
+// address, it answers only requests whose Host is a loopback name (DNS rebinding), and POST/PUT/
+// DELETE only with a JSON content type and no foreign Origin (cross-site requests).
+#include <cloudcurves/core/cloud.h>
+
+#include <memory>
+#include <string>
+
+#include "assets.h"
+#include "feature_jobs.h"
+
+namespace cloudcurves::server {
+
+struct ServerOptions {
+  std::string host = "127.0.0.1";          // address to bind; 0.0.0.0 exposes the server to the network
+  int port = 8080;                         // 0: a free port chosen by the system (see port())
+  std::size_t max_body_bytes = 8u << 20;   // larger request bodies get 413
+  std::size_t max_curves = 256;            // curves held at once
+  std::size_t max_vertices = 4096;         // design vertices per curve
+  std::size_t max_rays = 100000;           // rays or pixels per /api/project request
+  std::size_t max_curve_nodes = 100000;    // nodes per drawn curve (DrawOptions::max_nodes)
+  int http_threads = 32;                   // request workers; each open browser connection holds one
+  FeatureBackendFactory features;          // empty: make_feature_backend() of this build
+  const AssetTable* assets = nullptr;      // nullptr: embedded_assets()
+  bool log_requests = false;               // one line per request on stderr
+};
+
+class Server {
+ public:
+  // Takes the cloud, indexes it (index_cloud: spatial order) and builds the projection context.
+  // `name` is shown by the page (e.g. the file name). Throws Error for an empty cloud.
+  Server(Cloud cloud, std::string name, ServerOptions options = {});
+  ~Server();  // stops and joins
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  // Binds host:port; returns the port. Throws Error when it cannot (port in use, bad address).
+  int bind();
+  // Serves until stop(); binds first if bind() was not called. Returns false if listening failed.
+  bool listen();
+  // bind() and listen() on a background thread; returns once the server accepts connections.
+  void start();
+  // Stops listening (safe from any thread, and more than once); in-flight requests finish.
+  void stop();
+
+  int port() const;
+  std::string url() const;  // http://HOST:PORT/
+  const Cloud& cloud() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cloudcurves::server
