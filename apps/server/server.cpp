@@ -35,9 +35,11 @@ void send_json(httplib::Response& res, const nlohmann::json& j, int status = 200
   res.set_content(j.dump(), kJson);
 }
 
-void send_error(httplib::Response& res, int status, const std::string& message, const std::string& pointer = {}) {
+// {"error": message, "status": status, "path": JSON pointer of the faulty value ("" = the whole
+// body; absent when the fault is not in the body)}.
+void send_error(httplib::Response& res, int status, const std::string& message, const std::string* pointer = nullptr) {
   nlohmann::json j = {{"error", message}, {"status", status}};
-  if (!pointer.empty()) j["path"] = pointer;
+  if (pointer != nullptr) j["path"] = *pointer;
   send_json(res, j, status);
 }
 
@@ -197,9 +199,9 @@ struct Server::Impl {
         check_request(req);
         f(req, res);
       } catch (const HttpError& e) {
-        send_error(res, e.status(), e.what(), e.pointer());
+        send_error(res, e.status(), e.what(), e.pointer().empty() ? nullptr : &e.pointer());
       } catch (const app::JsonError& e) {
-        send_error(res, 400, e.what(), e.pointer());
+        send_error(res, 400, e.what(), &e.pointer());
       } catch (const Error& e) {
         send_error(res, 400, e.what());
       } catch (const std::bad_alloc&) {
@@ -488,6 +490,12 @@ struct Server::Impl {
       s.set_logger([](const httplib::Request& req, const httplib::Response& res) {
         std::fprintf(stderr, "%s %s -> %d\n", req.method.c_str(), req.path.c_str(), res.status);
       });
+    // httplib's default also sets SO_REUSEPORT, which lets a second server bind the same port and
+    // share its connections: a second `serve` on a busy port must fail instead.
+    s.set_socket_options([](socket_t sock) {
+      int yes = 1;
+      setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, reinterpret_cast<const void*>(&yes), sizeof yes);
+    });
     s.set_payload_max_length(options.max_body_bytes);
     s.set_keep_alive_timeout(2);
     s.set_read_timeout(10);

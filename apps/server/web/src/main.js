@@ -48,12 +48,11 @@ function bodyOf(c) {
   return { id: c.id, vertices: c.vertices, directions: c.directions, mode: c.mode, gamma: c.gamma, degree: c.degree };
 }
 
-function newId() {
-  const used = new Set(state.curves.map((c) => c.id));
-  for (let i = 1; ; ++i) {
-    const id = `curve${i}-${Math.random().toString(36).slice(2, 6)}`;
-    if (!used.has(id)) return id;
-  }
+// The smallest free "curveN" of this page; another tab may hold it too, and then the server
+// answers 409 and syncCurve takes the next one.
+function newId(taken = []) {
+  const used = new Set([...state.curves.map((c) => c.id), ...taken]);
+  for (let i = 1; ; ++i) if (!used.has(`curve${i}`)) return `curve${i}`;
 }
 
 function makeCurve(fields) {
@@ -94,9 +93,20 @@ async function syncCurve(c, req) {
         c.created = false;  // deleted elsewhere (another tab, a server restart): create it again
       }
     }
-    if (!c.created) {
-      r = await api('POST', '/api/curves', req.body);
-      c.created = true;
+    const taken = [];
+    while (!c.created) {
+      try {
+        r = await api('POST', '/api/curves', bodyOf(c));
+        c.created = true;
+      } catch (e) {
+        if (!(e instanceof ApiError && e.status === 409) || taken.length > 50) throw e;
+        taken.push(c.id);
+        viewer.removeCurve(c.id);
+        if (state.activeId === c.id) state.activeId = null;
+        c.id = newId(taken);  // named by another tab meanwhile
+        if (state.activeId === null) state.activeId = c.id;
+        renderList();
+      }
     }
     applyResult(c, r);
   } catch (e) {

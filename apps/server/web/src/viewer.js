@@ -60,6 +60,7 @@ export class Viewer {
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
     this.renderer.setClearColor(0x1d2025);
     this.scene = new THREE.Scene();
+    this.scene.fog = new THREE.Fog(0x1d2025, 1, 1000);  // depth cue: far points darken
     this.camera = new THREE.PerspectiveCamera(40, 1, 0.1, 1000);
     this.camera.up.set(0, 0, 1);
     this.controls = new OrbitControls(this.camera, canvas);
@@ -79,6 +80,7 @@ export class Viewer {
     const loop = () => {
       this.controls.update();
       if (this.needsRender) {
+        this.updateFog();
         this.needsRender = false;
         this.renderer.render(this.scene, this.camera);
         this.frames = (this.frames || 0) + 1;
@@ -86,6 +88,15 @@ export class Viewer {
       requestAnimationFrame(loop);
     };
     requestAnimationFrame(loop);
+  }
+
+  // Fog from the near side of the cloud's bounding sphere to a little past its far side.
+  updateFog() {
+    if (!this.points) return;
+    const s = this.points.geometry.boundingSphere;
+    const d = this.camera.position.distanceTo(s.center);
+    this.scene.fog.near = Math.max(0, d - s.radius * 0.6);
+    this.scene.fog.far = d + s.radius * 2.2;
   }
 
   resize() {
@@ -109,22 +120,24 @@ export class Viewer {
     geometry.computeBoundingBox();
     geometry.computeBoundingSphere();
     this.spacing = info.spacing > 0 ? info.spacing : geometry.boundingSphere.radius / 300;
-    this.material = new THREE.PointsMaterial({ size: this.spacing * 1.2, sizeAttenuation: true, vertexColors: true });
+    this.material = new THREE.PointsMaterial({ size: this.spacing, sizeAttenuation: true, vertexColors: true, fog: true });
     if (this.points) this.scene.remove(this.points);
     this.points = new THREE.Points(geometry, this.material);
     this.scene.add(this.points);
-    this.setPointSize(1.2);
+    this.setPointSize(2.2);
     this.colourByHeight();
     this.fit();
   }
 
-  // factor x the mean spacing, grown by sqrt(total / shown) when the buffer was decimated so the
-  // surface still looks closed.
+  // Point diameter: factor x the mean spacing in world units, grown by sqrt(total / shown) when
+  // the buffer was decimated so the surface still looks closed. (three.js scales attenuated points
+  // by half the viewport height over depth, which lacks the 1 / tan(fov / 2) of the perspective.)
   setPointSize(factor) {
     if (!this.material) return;
+    this.pointFactor = factor;
     const shown = this.points.geometry.attributes.position.count;
     const thin = Math.sqrt(Math.max(1, this.info.points / shown));
-    this.material.size = this.spacing * factor * thin;
+    this.material.size = this.spacing * factor * thin / Math.tan(THREE.MathUtils.degToRad(this.camera.fov / 2));
     this.needsRender = true;
   }
 
@@ -223,16 +236,16 @@ export class Viewer {
   setCurve(curve, active, selectedVertex) {
     let obj = this.curveObjects.get(curve.id);
     if (!obj) {
-      obj = { line: null, handles: null };
+      obj = { line: null, xray: null, handles: null };
       this.curveObjects.set(curve.id, obj);
     }
-    if (obj.line) {
-      this.scene.remove(obj.line);
-      obj.line.geometry.dispose();
-      this.lineMaterials.delete(obj.line.material);
-      obj.line.material.dispose();
-      obj.line = null;
+    for (const o of [obj.line, obj.xray]) if (o) {
+      this.scene.remove(o);
+      if (o !== obj.xray) o.geometry.dispose();
+      this.lineMaterials.delete(o.material);
+      o.material.dispose();
     }
+    obj.line = obj.xray = null;
     if (curve.points && curve.points.length >= 2) {
       const flat = [];
       for (const p of curve.points) {
@@ -242,9 +255,17 @@ export class Viewer {
       const g = new LineGeometry();
       g.setPositions(flat);
       obj.line = new Line2(g, this.lineMaterial(curve.colour, active ? 3.5 : 2.5));
-      obj.line.computeLineDistances();
       obj.line.renderOrder = 2;
       this.scene.add(obj.line);
+      // The parts behind or under the points (a chord of a convex surface at high gamma) stay
+      // visible, faintly.
+      const xm = this.lineMaterial(curve.colour, active ? 2 : 1.5);
+      xm.depthTest = false;
+      xm.transparent = true;
+      xm.opacity = 0.35;
+      obj.xray = new Line2(g, xm);
+      obj.xray.renderOrder = 1;
+      this.scene.add(obj.xray);
     }
     if (obj.handles) {
       this.scene.remove(obj.handles);
@@ -276,9 +297,9 @@ export class Viewer {
   removeCurve(id) {
     const obj = this.curveObjects.get(id);
     if (!obj) return;
-    for (const o of [obj.line, obj.handles]) if (o) {
+    for (const o of [obj.line, obj.xray, obj.handles]) if (o) {
       this.scene.remove(o);
-      o.geometry.dispose();
+      if (o !== obj.xray) o.geometry.dispose();  // the x-ray line shares the line's geometry
       this.lineMaterials.delete(o.material);
       o.material.dispose();
     }

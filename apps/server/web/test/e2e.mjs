@@ -1,0 +1,341 @@
+// End-to-end tests of `cloudcurves serve` in headless Chromium (Debian's /usr/bin/chromium) driven
+// by Playwright (npm playwright-core): the page on the sample last, three clicks draw a curve that
+// lies on the cloud, the gamma slider makes it shorter and smoother, a vertex drag, several
+// curves, two tabs, export files, reload and localStorage restore, the feature panel.
+//
+// Usage: node test/e2e.mjs PATH/TO/cloudcurves
+// Exit 77 (CTest: skipped) when playwright-core or chromium is missing, except under CI=true.
+// Screenshots go to $CLOUDCURVES_E2E_SHOTS, else a fresh temporary folder (printed).
+import { spawn, execFileSync } from 'node:child_process';
+import { existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+
+const here = dirname(fileURLToPath(import.meta.url));
+const CHROMIUM = process.env.CLOUDCURVES_CHROMIUM || '/usr/bin/chromium';
+const cli = resolve(process.argv[2] || join(here, '../../../../build/bin/cloudcurves'));
+
+function skip(why) {
+  if (process.env.CI) {
+    console.error(`web e2e: FAILED (CI=true and ${why}; scripts/deps.sh and scripts/web.sh install what is needed)`);
+    process.exit(1);
+  }
+  console.log(`web e2e: SKIPPED: ${why} (bash scripts/deps.sh && bash scripts/web.sh install it)`);
+  process.exit(77);
+}
+
+let chromium;
+try {
+  ({ chromium } = await import('playwright-core'));
+} catch (e) {
+  skip('npm package playwright-core is not installed in apps/server/web');
+}
+if (!existsSync(CHROMIUM)) skip(`${CHROMIUM} not found (Debian package chromium)`);
+if (!existsSync(cli)) {
+  console.error(`web e2e: ${cli} not found`);
+  process.exit(1);
+}
+
+const scratch = mkdtempSync(join(tmpdir(), 'cloudcurves-e2e-'));
+const shots = process.env.CLOUDCURVES_E2E_SHOTS || join(scratch, 'shots');
+mkdirSync(shots, { recursive: true });
+console.log(`web e2e: screenshots in ${shots}`);
+
+let server, url, context, page, cloud, info;
+
+async function get(path) {
+  const res = await fetch(url + path.replace(/^\//, ''));
+  assert.ok(res.ok, `GET ${path}: ${res.status}`);
+  return res.json();
+}
+
+async function shot(name) {
+  await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+  await page.screenshot({ path: join(shots, name) });
+}
+
+async function idle(p = page) {
+  await p.evaluate(() => window.cloudcurves.idle());
+}
+
+// Distance from q to the nearest cloud point (brute force over the full point buffer, local frame).
+function nearest(q) {
+  const o = info.origin, x = q[0] - o[0], y = q[1] - o[1], z = q[2] - o[2];
+  let best = Infinity;
+  for (let i = 0; i < cloud.length; i += 3) {
+    const d = (cloud[i] - x) ** 2 + (cloud[i + 1] - y) ** 2 + (cloud[i + 2] - z) ** 2;
+    if (d < best) best = d;
+  }
+  return Math.sqrt(best);
+}
+
+function length(points) {
+  let l = 0;
+  for (let i = 1; i < points.length; ++i) l += Math.hypot(...points[i].map((v, k) => v - points[i - 1][k]));
+  return l;
+}
+
+// Total turning angle (radians) of a polyline: wrinkles add to it, a smooth curve keeps it low.
+function turning(points) {
+  let t = 0;
+  for (let i = 1; i + 1 < points.length; ++i) {
+    const a = points[i].map((v, k) => v - points[i - 1][k]), b = points[i + 1].map((v, k) => v - points[i][k]);
+    const na = Math.hypot(...a), nb = Math.hypot(...b);
+    if (na === 0 || nb === 0) continue;
+    t += Math.acos(Math.max(-1, Math.min(1, (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / (na * nb))));
+  }
+  return t;
+}
+
+// A cloud point on the side of the last that faces the camera (-y), at x and z: a pixel to click.
+function frontPoint(x, z) {
+  let best = null;
+  for (let i = 0; i < cloud.length; i += 3) {
+    if (Math.abs(cloud[i] - x) > 2 || Math.abs(cloud[i + 2] - z) > 2) continue;
+    if (!best || cloud[i + 1] < best[1]) best = [cloud[i], cloud[i + 1], cloud[i + 2]];
+  }
+  assert.ok(best, `no cloud point near x=${x} z=${z}`);
+  return best.map((v, k) => v + info.origin[k]);
+}
+
+async function canvasBox(p = page) {
+  return p.locator('#canvas').boundingBox();
+}
+
+async function clickWorld(p, world) {
+  const s = await p.evaluate((w) => window.cloudcurves.screenOf(w), world);
+  assert.ok(s, 'point behind the camera');
+  const box = await canvasBox(p);
+  await p.mouse.click(box.x + s[0], box.y + s[1]);
+  await idle(p);
+  return s;
+}
+
+async function openPage() {
+  const p = await context.newPage();
+  p.on('pageerror', (e) => console.error('page error:', e.message));
+  await p.goto(url);
+  await p.waitForFunction(() => document.body.dataset.ready, null, { timeout: 60000 });
+  assert.equal(await p.evaluate(() => document.body.dataset.ready), 'true', 'the page failed to start');
+  return p;
+}
+
+before(async () => {
+  const cloudFile = join(scratch, 'last.ply');
+  // A scan-like last: 0.3 mm of noise along the normals, so plain projections wrinkle (SPEC A.6).
+  execFileSync(cli, ['sample', 'last', '-n', '100000', '--noise', '0.3', '-o', cloudFile, '-q']);
+  server = spawn(cli, ['serve', cloudFile, '--port', '0', '-q'], { stdio: ['ignore', 'pipe', 'inherit'] });
+  url = await new Promise((resolveUrl, reject) => {
+    let out = '';
+    server.stdout.on('data', (d) => {
+      out += d;
+      const m = out.match(/http:\/\/[^\s]+\//);
+      if (m) resolveUrl(m[0]);
+    });
+    server.on('exit', (code) => reject(new Error(`cloudcurves serve exited with ${code}: ${out}`)));
+  });
+  const home = await (await fetch(url)).text();
+  assert.ok(!home.includes('cloudcurves-fallback-page'),
+    'the program serves the "front end not built" page: run scripts/web.sh before building');
+  info = await get('/api/info');
+  cloud = new Float32Array(await (await fetch(url + 'api/points')).arrayBuffer());
+  context = await chromium.launchPersistentContext(join(scratch, 'chromium-profile'), {
+    executablePath: CHROMIUM,
+    headless: true,
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--no-first-run'],
+    viewport: { width: 1200, height: 760 },
+    acceptDownloads: true,
+  });
+  page = await openPage();
+});
+
+after(async () => {
+  if (context) await context.close();
+  if (server) server.kill('SIGTERM');
+  if (!process.env.CLOUDCURVES_E2E_SHOTS) console.log(`web e2e: screenshots kept in ${shots}`);
+  rmSync(join(scratch, 'chromium-profile'), { recursive: true, force: true });
+});
+
+test('the page shows the whole cloud', async () => {
+  const shown = await page.evaluate(() => window.cloudcurves.state.shownPoints);
+  assert.equal(shown, info.points);
+  assert.equal(cloud.length / 3, info.points);
+  const frames = await page.evaluate(() => window.cloudcurves.viewer.frames);
+  assert.ok(frames >= 1, 'nothing rendered');
+  await shot('01-loaded.png');
+});
+
+let first;  // the first curve's id
+
+test('three clicks on the cloud draw a curve that lies on it', async () => {
+  await page.locator('#gamma').fill('0');  // plain projections first: every node on the cloud
+  for (const x of [-70, 10, 90]) await clickWorld(page, frontPoint(x, 30 + x / 10));
+  const { curves } = await get('/api/curves');
+  assert.equal(curves.length, 1);
+  const c = curves[0];
+  first = c.id;
+  assert.equal(c.vertices.length, 3);
+  assert.equal(c.mode, 'smooth-spline');
+  assert.equal(c.gamma, 0);
+  assert.equal(c.status, 'complete', c.message);
+  assert.ok(c.points.length >= 20, `${c.points.length} points`);
+  const worst = Math.max(...c.points.map(nearest));
+  console.log(`gamma 0: farthest curve point ${worst.toFixed(3)} from the nearest cloud point (spacing ${info.spacing.toFixed(3)})`);
+  // Random samples leave holes: a point of the surface is ~1-3 spacings from the nearest sample.
+  assert.ok(worst < 4 * info.spacing, `a curve point lies ${worst} from the cloud (spacing ${info.spacing})`);
+  for (const h of c.handles) assert.ok(nearest(h) < 4 * info.spacing, 'a vertex handle is off the cloud');
+  await shot('02-three-clicks.png');
+});
+
+test('moving the gamma slider makes the curve shorter and smoother', async () => {
+  const before = (await get(`/api/curves/${first}`));
+  const box = await page.locator('#gamma').boundingBox();
+  const y = box.y + box.height / 2;
+  await page.mouse.move(box.x + 6, y);  // the thumb at 0
+  await page.mouse.down();
+  for (let i = 1; i <= 20; ++i) await page.mouse.move(box.x + 6 + (box.width - 12) * i / 20, y);
+  await page.mouse.up();
+  await idle();
+  const after = await get(`/api/curves/${first}`);
+  assert.ok(after.gamma > 0.95, `gamma ${after.gamma}`);
+  assert.ok(after.revision > before.revision);
+  assert.equal(after.points.length, before.points.length, 'same nodes, moved along their rays');
+  const l0 = length(before.points), l1 = length(after.points);
+  const t0 = turning(before.points), t1 = turning(after.points);
+  console.log(`gamma 0 -> ${after.gamma}: length ${l0.toFixed(2)} -> ${l1.toFixed(2)}, turning ${t0.toFixed(3)} -> ${t1.toFixed(3)} rad`);
+  assert.ok(l1 < l0, 'not shorter');
+  assert.ok(t1 < 0.8 * t0, 'not smoother');
+  // The page shows what the server has: no stale response was drawn last.
+  const shown = await page.evaluate(() => {
+    const c = window.cloudcurves.activeCurve();
+    return { revision: c.revision, gamma: c.gamma, n: c.points.length };
+  });
+  assert.equal(shown.revision, after.revision);
+  assert.equal(shown.gamma, after.gamma);
+  await shot('03-gamma-1.png');
+});
+
+test('dragging a vertex moves it on the cloud and redraws the curve', async () => {
+  const before = await get(`/api/curves/${first}`);
+  const s = await page.evaluate((w) => window.cloudcurves.screenOf(w), before.handles[1]);
+  const box = await canvasBox();
+  await page.mouse.move(box.x + s[0], box.y + s[1]);
+  await page.mouse.down();
+  for (let i = 1; i <= 10; ++i) await page.mouse.move(box.x + s[0], box.y + s[1] + 5 * i);
+  await page.mouse.up();
+  await idle();
+  const after = await get(`/api/curves/${first}`);
+  assert.equal(after.vertices.length, 3);
+  assert.ok(after.handles[1], 'the moved vertex missed the cloud');
+  const moved = Math.hypot(...after.handles[1].map((v, k) => v - before.handles[1][k]));
+  assert.ok(moved > 5 * info.spacing, `vertex moved only ${moved}`);
+  assert.ok(nearest(after.handles[1]) < 4 * info.spacing);
+  assert.deepEqual(after.handles[0], before.handles[0]);
+  assert.equal(after.status, 'complete');
+  await shot('04-dragged.png');
+});
+
+test('several curves: a second one, a vertex deleted, the curve deleted', async () => {
+  await page.locator('#new-curve').click();
+  await page.locator('#mode').selectOption('explicit');
+  for (const x of [-40, 40]) await clickWorld(page, frontPoint(x, 5));
+  let { curves } = await get('/api/curves');
+  assert.equal(curves.length, 2);
+  const second = curves.find((c) => c.id !== first);
+  assert.equal(second.mode, 'explicit');
+  assert.equal(second.vertices.length, 2);
+  assert.equal(second.status, 'complete');
+  await clickWorld(page, frontPoint(100, 5));
+  assert.equal((await get(`/api/curves/${second.id}`)).vertices.length, 3);
+  await page.keyboard.press('Delete');  // the last vertex added is the selected one
+  await idle();
+  assert.equal((await get(`/api/curves/${second.id}`)).vertices.length, 2);
+  await shot('05-two-curves.png');
+  await page.locator('#delete-curve').click();
+  await idle();
+  ({ curves } = await get('/api/curves'));
+  assert.deepEqual(curves.map((c) => c.id), [first]);
+});
+
+test('a second tab sees the same curves and can edit them', async () => {
+  const tab = await openPage();
+  const n = await tab.evaluate(() => window.cloudcurves.state.curves.length);
+  assert.equal(n, 1);
+  await tab.locator('#gamma').fill('0.4');
+  await idle(tab);
+  assert.equal((await get(`/api/curves/${first}`)).gamma, 0.4);
+  await tab.close();
+});
+
+async function download(format) {
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.locator(`button.export[data-format=${format}]`).click()]);
+  const file = join(scratch, `export.${format}`);
+  await dl.saveAs(file);
+  assert.equal(dl.suggestedFilename(), `curves.${format}`);
+  return readFileSync(file, 'utf8');
+}
+
+test('export buttons download OBJ, JSON, SVG and DXF files of the curves', async () => {
+  const c = await get(`/api/curves/${first}`);
+  const obj = await download('obj');
+  const v = obj.split('\n').filter((l) => l.startsWith('v '));
+  const l = obj.split('\n').filter((l) => l.startsWith('l '));
+  assert.equal(v.length, c.points.length);
+  assert.equal(l.length, 1);
+  const first3 = v[0].split(/\s+/).slice(1, 4).map(Number);
+  assert.ok(Math.hypot(...first3.map((x, k) => x - c.points[0][k])) < 1e-3);
+  const json = JSON.parse(await download('json'));
+  assert.equal(json.curves.length, 1);
+  assert.equal(json.curves[0].id, first);
+  assert.equal(json.curves[0].points.length, c.points.length);
+  assert.ok(json.curves[0].spline.control_points.length >= 3);
+  assert.match(await download('svg'), /<polyline [^>]*points="[-\d., ]+"/);
+  const dxf = await download('dxf');
+  assert.match(dxf, /POLYLINE/);
+  assert.equal((dxf.match(/\nVERTEX\n/g) || []).length, c.points.length);
+});
+
+test('reload keeps the design; after a server-side loss it comes back from localStorage', async () => {
+  const c = await get(`/api/curves/${first}`);
+  await page.reload();
+  await page.waitForFunction(() => document.body.dataset.ready === 'true', null, { timeout: 60000 });
+  let shown = await page.evaluate(() => window.cloudcurves.state.curves.map((x) => x.id));
+  assert.deepEqual(shown, [first]);
+  // Simulate a restarted server: its curves are gone, the browser still has them.
+  const res = await fetch(`${url}api/curves/${first}`, { method: 'DELETE' });
+  assert.equal(res.status, 200);
+  assert.equal((await get('/api/curves')).curves.length, 0);
+  await page.reload();
+  await page.waitForFunction(() => document.body.dataset.ready === 'true', null, { timeout: 60000 });
+  const back = (await get('/api/curves')).curves;
+  assert.equal(back.length, 1);
+  assert.equal(back[0].id, first);
+  assert.deepEqual(back[0].vertices, c.vertices);
+  assert.equal(back[0].gamma, c.gamma);
+  shown = await page.evaluate(() => window.cloudcurves.state.curves.length);
+  assert.equal(shown, 1);
+  await shot('06-reloaded.png');
+});
+
+test('the feature panel: lines when the build has Part B, a clear notice otherwise', async () => {
+  const res = await fetch(url + 'api/features');
+  if (res.status === 501) {
+    assert.equal(await page.locator('#features-controls').evaluate((el) => el.disabled), true);
+    assert.equal(await page.locator('#extract').isDisabled(), true);
+    const notice = await page.locator('#features-unavailable').textContent();
+    assert.match(notice, /not available/i);
+    console.log('feature panel: backend not in this build (501); panel disabled with a notice');
+    return;
+  }
+  assert.equal(res.status, 200);
+  await page.locator('#features-live').uncheck();
+  await page.locator('#extract').click();
+  await page.waitForFunction(() => /ridge and/.test(document.getElementById('features-status').textContent), null,
+    { timeout: 120000 });
+  const drawn = await page.evaluate(() => (window.cloudcurves.viewer.featureObject || []).length);
+  assert.ok(drawn > 0, 'no feature lines drawn');
+  await shot('07-features.png');
+});
