@@ -1,9 +1,14 @@
 #!/usr/bin/env bash
 # Installs the Debian packages the build and tests need, when any is missing. Safe to rerun.
+# The web app needs cpp-httplib (the server) and chromium (its browser tests); node and npm come
+# from Debian only where no node is installed (the npm packages need node >= 20: scripts/web.sh).
 set -euo pipefail
 packages=(build-essential cmake g++ clang libclang-rt-14-dev pkg-config
   libeigen3-dev libnanoflann-dev libcli11-dev nlohmann-json3-dev liblzf-dev
-  libgtest-dev libgmock-dev libbenchmark-dev)
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libcpp-httplib-dev chromium)
+command -v node >/dev/null || packages+=(nodejs)
+command -v npm >/dev/null || packages+=(npm)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

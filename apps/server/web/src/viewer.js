@@ -96,7 +96,7 @@ export class Viewer {
     const s = this.points.geometry.boundingSphere;
     const d = this.camera.position.distanceTo(s.center);
     this.scene.fog.near = Math.max(0, d - s.radius * 0.6);
-    this.scene.fog.far = d + s.radius * 2.2;
+    this.scene.fog.far = d + s.radius * 3.5;
   }
 
   resize() {
@@ -124,7 +124,7 @@ export class Viewer {
     if (this.points) this.scene.remove(this.points);
     this.points = new THREE.Points(geometry, this.material);
     this.scene.add(this.points);
-    this.setPointSize(2.2);
+    this.setPointSize(2.6);
     this.colourByHeight();
     this.fit();
   }
@@ -190,7 +190,7 @@ export class Viewer {
   fit() {
     const sphere = this.points.geometry.boundingSphere;
     const r = sphere.radius || 1;
-    const dist = r / Math.sin(THREE.MathUtils.degToRad(this.camera.fov / 2)) * 1.05;
+    const dist = r / Math.sin(THREE.MathUtils.degToRad(this.camera.fov / 2)) * 0.85;
     const dir = new THREE.Vector3(0.25, -1, 0.45).normalize();
     this.camera.near = r / 100;
     this.camera.far = r * 100;
