@@ -50,7 +50,7 @@ class Cli : public ::testing::Test {
 }  // namespace
 
 TEST_F(Cli, HelpExitsZeroForEveryCommand) {
-  for (const char* cmd : {"--help", "info --help", "convert --help", "sample --help"}) {
+  for (const char* cmd : {"--help", "info --help", "convert --help", "sample --help", "serve --help"}) {
     const CliRun r = run_cli(cmd);
     EXPECT_EQ(r.code, 0) << cmd << "\n" << r.out;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << cmd;
@@ -58,6 +58,8 @@ TEST_F(Cli, HelpExitsZeroForEveryCommand) {
 }
 
 TEST_F(Cli, UsageErrorsExitTwo) {
+  EXPECT_EQ(run_cli("serve " + path("missing.ply") + " --port 0").code, 2);  // fails before it listens
+  EXPECT_EQ(run_cli("serve --port 70000 x.ply").code, 2);
   EXPECT_EQ(run_cli("").code, 2);
   EXPECT_EQ(run_cli("frobnicate").code, 2);
   EXPECT_EQ(run_cli("info").code, 2);
