@@ -5,7 +5,7 @@
 //
 // Usage: node test/e2e.mjs PATH/TO/cloudcurves
 // Exit 77 (CTest: skipped) when playwright-core or chromium is missing, except under CI=true.
-// Screenshots go to $CLOUDCURVES_E2E_SHOTS, else a fresh temporary folder (printed).
+// Screenshots go to $CLOUDCURVES_E2E_SHOTS (kept), else into the scratch folder (removed at the end).
 import { spawn, execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -42,7 +42,7 @@ if (!existsSync(cli)) {
 const scratch = mkdtempSync(join(tmpdir(), 'cloudcurves-e2e-'));
 const shots = process.env.CLOUDCURVES_E2E_SHOTS || join(scratch, 'shots');
 mkdirSync(shots, { recursive: true });
-console.log(`web e2e: screenshots in ${shots}`);
+if (process.env.CLOUDCURVES_E2E_SHOTS) console.log(`web e2e: screenshots in ${shots}`);
 
 let server, url, context, page, cloud, info;
 
@@ -155,8 +155,8 @@ before(async () => {
 after(async () => {
   if (context) await context.close();
   if (server) server.kill('SIGTERM');
-  if (!process.env.CLOUDCURVES_E2E_SHOTS) console.log(`web e2e: screenshots kept in ${shots}`);
-  rmSync(join(scratch, 'chromium-profile'), { recursive: true, force: true });
+  rmSync(scratch, { recursive: true, force: true });
+  if (!process.env.CLOUDCURVES_E2E_SHOTS) console.log('web e2e: set CLOUDCURVES_E2E_SHOTS=DIR to keep the screenshots');
 });
 
 test('the page shows the whole cloud', async () => {
