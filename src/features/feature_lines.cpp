@@ -198,6 +198,8 @@ void validate(const FeatureLineOptions& o, const char* function) {
   check(o.max_axis_angle_deg > 0 && o.max_axis_angle_deg <= 90, "max_axis_angle_deg", o.max_axis_angle_deg, "must be in (0, 90]");
   check(o.min_line_spacings >= 0, "min_line_spacings", o.min_line_spacings, "must be >= 0");
   check(o.min_branch_spacings >= 0, "min_branch_spacings", o.min_branch_spacings, "must be >= 0");
+  check(o.min_line_fraction >= 0 && o.min_line_fraction < 1, "min_line_fraction", o.min_line_fraction, "must be in [0, 1)");
+  check(o.min_branch_fraction >= 0 && o.min_branch_fraction < 1, "min_branch_fraction", o.min_branch_fraction, "must be in [0, 1)");
   check(o.thin_radius_slices >= 0, "thin_radius_slices", o.thin_radius_slices, "must be >= 0");
   check(o.junction_merge_slices >= 0, "junction_merge_slices", o.junction_merge_slices, "must be >= 0");
   check(o.min_cycle_slices >= 0, "min_cycle_slices", o.min_cycle_slices, "must be >= 0");
@@ -227,12 +229,15 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
   if (o.sigma > 0) {
     rep.sigma = o.sigma;
   } else {
-    const Box3d box = bounding_box(tree.cloud());
-    rep.sigma_choice = automatic_sigma(input, box.diagonal() > 0 ? box.diagonal() : spacing, o.automatic);
+    const double diagonal = bounding_box(tree.cloud()).diagonal();
+    rep.sigma_choice = automatic_sigma(input, diagonal > 0 ? diagonal : spacing, o.automatic);
     rep.sigma = rep.sigma_choice.sigma;
     rep.automatic_sigma = true;
   }
   rep.sharp = o.sharp > 0 ? o.sharp : 2 * rep.sigma;
+  const double diagonal = bounding_box(tree.cloud()).diagonal();
+  const double min_line = std::max(o.min_line_spacings * spacing, o.min_line_fraction * diagonal);
+  const double min_branch = std::max(o.min_branch_spacings * spacing, o.min_branch_fraction * diagonal);
   std::vector<Vec3f> positions(input.positions, input.positions + input.size);
   std::vector<float> strength(input.size);
   std::vector<Vec3f> direction(input.size);
@@ -260,7 +265,7 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
     graph = thin(graph, positions, strength, direction, o.thin_radius_slices * rep.slice, 0.5 * rep.slice,
                  o.min_cycle_slices * rep.slice);
     merge_close_junctions(graph, positions, strength, o.junction_merge_slices * rep.slice);
-    prune(graph, positions, o.min_line_spacings * spacing, o.min_branch_spacings * spacing);
+    prune(graph, positions, min_line, min_branch);
     rep.seconds_cleaning += seconds_since(t0);
 
     t0 = std::chrono::steady_clock::now();
@@ -276,7 +281,7 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
       rep.open_ends += closed.open;
     }
     merge_close_junctions(graph, positions, strength, o.junction_merge_slices * rep.slice);
-    prune(graph, positions, o.min_line_spacings * spacing, o.min_branch_spacings * spacing);
+    prune(graph, positions, min_line, min_branch);
     rep.seconds_modification += seconds_since(t0);
 
     t0 = std::chrono::steady_clock::now();

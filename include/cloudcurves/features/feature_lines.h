@@ -26,8 +26,10 @@ struct FeatureLineOptions {
   std::string axes = "xy";           // SPEC B.6: the paper's tools were thin, so X and Y only
   double slice_spacings = 2;         // d = this x the mean spacing (SPEC B.6)
   double max_axis_angle_deg = 60;    // SPEC B.6: pi/3
-  double min_line_spacings = 15;     // lines shorter than this x spacing are removed (SPEC B.6)
-  double min_branch_spacings = 20;   // branches from a free end to a junction shorter than this go
+  double min_line_spacings = 15;     // lines shorter than this x spacing are removed (SPEC B.6),
+  double min_line_fraction = 0.01;   // or than this fraction of the bounding-box diagonal
+  double min_branch_spacings = 20;   // branches from a free end to a junction shorter than this
+  double min_branch_fraction = 0.01; // (x spacing), or this fraction of the diagonal, go
   double thin_radius_slices = 3;     // parallel paths closer than this x d merge into one
   double min_cycle_slices = 20;      // cycles shorter than this x d are broken (ladders between
                                      // parallel paths); scar outlines are far longer
