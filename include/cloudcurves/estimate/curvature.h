@@ -1,0 +1,75 @@
+#pragma once
+// Per-point estimation for feature lines (SPEC B.1-B.4) in one call: neighbours, PCA normals,
+// angle-criterion selection, smoothing, normals again, orientation, cubic fit. Each stage is also
+// a function of its own (neighbours.h ... cubic_fit.h); estimate_curvature runs the same kernels
+// in this order (the first three fused into one pass over the points), so its result equals that
+// of calling them one after the other.
+#include <cloudcurves/core/cloud.h>
+#include <cloudcurves/core/progress.h>
+#include <cloudcurves/estimate/cubic_fit.h>
+#include <cloudcurves/estimate/normals.h>
+#include <cloudcurves/estimate/orientation.h>
+#include <cloudcurves/estimate/selection.h>
+#include <cloudcurves/estimate/smoothing.h>
+#include <cloudcurves/index/kdtree.h>
+
+#include <cstddef>
+#include <vector>
+
+namespace cloudcurves {
+
+struct CurvatureOptions {
+  int neighbours = 30;              // M of SPEC B.1: nearest neighbours for normals and selection;
+                                    // >= 3 (the cubic fit needs 3 kept neighbours)
+  double select_angle_deg = 35;     // alpha of SPEC B.2; 0 keeps all M neighbours
+  SmoothingOptions smoothing;       // SPEC B.3: 5 Gaussian iterations, lambda 0.5
+  NormalMethod fit_normals = NormalMethod::quadric;  // normals on the smoothed cloud, for the
+                                    // orientation and the fit. quadric: refine_normals of the first
+                                    // PCA normals; pca: PCA again (SPEC B.1 as written, but the
+                                    // cubic fit is far off with PCA normals: docs/curvature.md)
+  OrientationOptions orientation;   // SPEC B.1: propagation, then outward per component
+  CubicFitOptions fit;              // SPEC B.4
+};
+
+// Wall seconds of each stage. The curvature stage of issue 5 is first_pass + renormals + fit;
+// smoothing and orientation are listed apart.
+struct StageSeconds {
+  double first_pass = 0;  // neighbours, PCA normals and angle selection, fused
+  double smoothing = 0, renormals = 0, orientation = 0, fit = 0;
+  double curvature() const { return first_pass + renormals + fit; }
+  double total() const { return first_pass + smoothing + renormals + orientation + fit; }
+};
+
+// Everything per point, in the cloud's (spatial) order; positions in the cloud's local frame.
+struct CurvatureField {
+  std::vector<Vec3f> normals;    // unit, oriented out of the object; of the smoothed cloud (the
+                                 // ones the fit used); NaN where status is degenerate_normal
+  std::vector<float> k1, k2;     // principal curvatures, 1/length, k1 >= k2, convex positive;
+                                 // NaN where status is not ok
+  std::vector<Vec3f> d1, d2;     // unit principal directions (d1 x d2 = normal); NaN where not ok
+  std::vector<PointStatus> status;
+  KeptNeighbours kept;           // angle-criterion neighbours (CSR) and s_p (kept.spacing)
+  std::vector<Vec3f> smoothed;   // smoothed positions the curvature was estimated on (equal to
+                                 // the cloud's points when smoothing is off)
+  std::size_t components = 0;    // orientation: connected components of the neighbour graph
+  std::size_t ambiguous_components = 0;
+  StageSeconds seconds;
+  std::size_t size() const { return status.size(); }
+  std::size_t count(PointStatus s) const;
+};
+
+// Throws Error naming `function` and the field for any bad option (neighbours < 3, an angle
+// outside [0, 180), see also validate(SmoothingOptions) and validate(CubicFitOptions)).
+void validate(const CurvatureOptions& options, const char* function);
+
+// Runs SPEC B.1-B.4 on `cloud` with its k-d tree (built over this very cloud; index_cloud's
+// spatial order makes it about 3x faster). Curvature is estimated on the smoothed cloud and
+// reported per point of the cloud (same indices). Stages run in parallel except the orientation's
+// traversal; the result does not depend on the thread count. Progress stages: "neighbours" (the
+// fused first pass), "smoothing", "renormals", "orientation", "curvature".
+// Throws Error for bad options, a tree over another cloud, fewer than neighbours + 1 points, or
+// input_normals orientation on a cloud without normals. Per-point failures are data (status).
+CurvatureField estimate_curvature(const Cloud& cloud, const KdTree& tree, const CurvatureOptions& options = {},
+                                  const ProgressFn& progress = {});
+
+}  // namespace cloudcurves

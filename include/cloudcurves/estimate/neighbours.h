@@ -1,0 +1,26 @@
+#pragma once
+// The M nearest neighbours of every point as indices only (SPEC B.1): the table that the
+// estimation stages share. 4 bytes per neighbour, half of KdTree's knn_all, which also keeps the
+// distances (at 1M points and M = 30 that is 120 MB instead of 240 MB).
+#include <cloudcurves/core/progress.h>
+#include <cloudcurves/index/kdtree.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace cloudcurves {
+
+struct NeighbourIndices {
+  std::size_t k = 0;                   // neighbours per row
+  std::vector<std::uint32_t> indices;  // size() * k; row i: point i's neighbours, nearest first
+  std::size_t size() const { return k == 0 ? 0 : indices.size() / k; }
+  const std::uint32_t* row(std::size_t i) const { return indices.data() + i * k; }
+};
+
+// The k nearest other points of every point of tree.cloud() (the point itself is left out; a
+// duplicate of it is not), in the tree's order of equal distances. Parallel; the result does not
+// depend on the thread count. Throws Error if k is 0 or k + 1 exceeds the number of points.
+NeighbourIndices find_neighbours(const KdTree& tree, std::size_t k, const ProgressFn& progress = {});
+
+}  // namespace cloudcurves

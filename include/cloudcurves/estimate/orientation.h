@@ -1,0 +1,55 @@
+#pragma once
+// Consistent normal orientation (SPEC B.1): the sign of curvature tells ridges from valleys, so
+// every normal must point out of the object. Propagation over the neighbour graph in the order of
+// a minimum spanning tree (Hoppe et al. 1992), then one flip per connected component.
+#include <cloudcurves/core/cloud.h>
+#include <cloudcurves/core/progress.h>
+#include <cloudcurves/estimate/selection.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+namespace cloudcurves {
+
+enum class OrientationMethod {
+  outward,        // propagate; then per component the sign that makes the flux
+                  // sum_i n_i . (p_i - c) positive (c: the component's centroid)
+  viewpoint,      // propagate; then per component the sign that most normals face `viewpoint` with
+  input_normals,  // no propagation: each normal takes the sign that agrees with the given
+                  // reference normal of its point (e.g. a scanner's normals)
+};
+
+struct OrientationOptions {
+  OrientationMethod method = OrientationMethod::outward;
+  Vec3d viewpoint = Vec3d::Zero();  // viewpoint method: the scanner position, local frame
+};
+
+struct OrientationReport {
+  static constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+  std::size_t components = 0;           // connected components of the graph (propagation only)
+  std::size_t ambiguous_components = 0; // components whose flux or vote was too close to zero to
+                                        // decide (flat or saddle-like open patches): their sign
+                                        // makes the mean normal's largest coordinate positive
+  std::vector<std::uint32_t> component; // per point, 0..components-1; kNone for a NaN normal
+};
+
+// Orients `normals` (unit vectors or NaN, one per point) in place. Propagation: a Prim traversal
+// of the graph `graph` (point i is joined to its kept neighbours; the pipeline passes the angle
+// criterion's neighbours) that always takes the cheapest edge out of the visited set and gives the
+// new point the sign that agrees with the point it was reached from. The cost of edge (i, j) is
+// max(sin angle(n_i, n_j) over the lines, |e_ij . n_i|) with e_ij the unit edge direction: Hoppe's
+// normal term plus the edge's elevation out of i's tangent plane, which keeps the traversal off
+// edges that jump between the two sides of a thin sheet. Costs are quantised into 256 buckets
+// (ties go last-in first-out), so the traversal is O(edges) and deterministic (serial).
+// A point not reachable from earlier ones through its neighbours' lists but with a visited
+// neighbour of its own joins that neighbour's component. NaN normals stay NaN and are skipped.
+// Then one flip per component by options.method. `reference` is used by input_normals only: one
+// normal per point (a non-finite or zero one leaves that point's sign as it is).
+// Throws Error for arrays of different sizes, or input_normals without a reference.
+OrientationReport orient_normals(const std::vector<Vec3f>& points, std::vector<Vec3f>& normals,
+                                 const KeptNeighbours& graph, const OrientationOptions& options = {},
+                                 const std::vector<Vec3f>* reference = nullptr, const ProgressFn& progress = {});
+
+}  // namespace cloudcurves

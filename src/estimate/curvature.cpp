@@ -1,0 +1,124 @@
+#include <cloudcurves/estimate/curvature.h>
+
+#include <cloudcurves/core/error.h>
+#include <cloudcurves/estimate/neighbours.h>
+#include <cloudcurves/estimate/normals.h>
+
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "huge_pages.h"
+#include "kernels.h"
+#include "parallel_chunks.h"
+
+namespace cloudcurves {
+
+namespace {
+
+class Stopwatch {
+ public:
+  double lap() {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+    return s;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
+// find_neighbours, estimate_normals (pca) and select_neighbours fused into one pass over the
+// points (each point's neighbours are still in cache for its normal and selection); the same
+// kernels, so the same bits as the three calls.
+void first_pass(const KdTree& tree, std::size_t k, double angle_deg, NeighbourIndices& neighbours,
+                std::vector<Vec3f>& normals, KeptNeighbours& kept, const ProgressFn& progress) {
+  const std::size_t n = tree.size();
+  const Vec3f* points = tree.cloud().points.data();
+  neighbours.k = k;
+  estimate_detail::assign_large(neighbours.indices, n * k, 0u);
+  estimate_detail::assign_large(normals, n, Vec3f(Vec3f::Zero()));
+  estimate_detail::KeptBuilder builder(n);
+  estimate_detail::for_chunks(n, progress, "neighbours", [&](std::size_t c, std::size_t begin, std::size_t end) {
+    estimate_detail::KnnQuery query(k);
+    estimate_detail::AngleSelector selector(k, angle_deg);
+    for (std::size_t i = begin; i < end; ++i) {
+      std::uint32_t* row = neighbours.indices.data() + i * k;
+      query.row(tree, points, i, row);
+      normals[i] = estimate_detail::pca_normal_at(points, i, row, k);
+      float far2 = 0;
+      const std::size_t count = selector.select(points, i, normals[i], row, far2);
+      builder.add(c, i, selector.kept(), count, std::sqrt(far2));
+    }
+  });
+  kept = builder.finish();
+}
+
+}  // namespace
+
+std::size_t CurvatureField::count(PointStatus s) const {
+  std::size_t c = 0;
+  for (PointStatus x : status) c += x == s;
+  return c;
+}
+
+void validate(const CurvatureOptions& o, const char* function) {
+  const std::string f = function;
+  if (o.neighbours < 3)
+    throw Error(f + ": neighbours=" + std::to_string(o.neighbours) + " is below 3 (the cubic fit needs 3 kept neighbours)");
+  if (!(o.select_angle_deg >= 0 && o.select_angle_deg < 180))
+    throw Error(f + ": select_angle_deg=" + std::to_string(o.select_angle_deg) + " is outside [0, 180)");
+  validate(o.smoothing, function);
+  validate(o.fit, function);
+  if (o.orientation.method == OrientationMethod::viewpoint && !o.orientation.viewpoint.allFinite())
+    throw Error(f + ": the orientation viewpoint is not finite");
+}
+
+CurvatureField estimate_curvature(const Cloud& cloud, const KdTree& tree, const CurvatureOptions& options,
+                                  const ProgressFn& progress) {
+  const char* fn = "estimate_curvature";
+  validate(options, fn);
+  if (&tree.cloud() != &cloud) throw Error("estimate_curvature: the k-d tree was built over another cloud");
+  const std::size_t n = cloud.size();
+  const auto m = static_cast<std::size_t>(options.neighbours);
+  if (m + 1 > n)
+    throw Error("estimate_curvature: neighbours=" + std::to_string(m) + " needs at least " + std::to_string(m + 1) +
+                " points, the cloud has " + std::to_string(n));
+  if (options.orientation.method == OrientationMethod::input_normals && cloud.normals.size() != n)
+    throw Error("estimate_curvature: orientation by input normals, but the cloud has no normals");
+
+  CurvatureField out;
+  Stopwatch clock;
+  const std::vector<Vec3f>& points = cloud.points;
+  NeighbourIndices neighbours;
+  first_pass(tree, m, options.select_angle_deg, neighbours, out.normals, out.kept, progress);
+  out.seconds.first_pass = clock.lap();
+  out.smoothed = smooth_points(points, out.kept, options.smoothing, progress);
+  out.seconds.smoothing = clock.lap();
+  {
+    const ProgressFn renormal_progress = [&progress](std::string_view, double f) { report(progress, "renormals", f); };
+    if (options.fit_normals == NormalMethod::quadric) {
+      out.normals = refine_normals(out.smoothed, neighbours, out.normals, renormal_progress);
+    } else if (options.smoothing.iterations > 0) {
+      out.normals = estimate_normals(out.smoothed, neighbours, NormalMethod::pca, renormal_progress);
+    }
+  }
+  out.seconds.renormals = clock.lap();
+  neighbours = NeighbourIndices{};  // 4 M bytes per point: freed before the rest
+  const OrientationReport orientation =
+      orient_normals(out.smoothed, out.normals, out.kept, options.orientation, &cloud.normals, progress);
+  out.components = orientation.components;
+  out.ambiguous_components = orientation.ambiguous_components;
+  out.seconds.orientation = clock.lap();
+  PrincipalCurvatures pc = fit_curvature(out.smoothed, out.normals, out.kept, options.fit, progress);
+  out.k1 = std::move(pc.k1);
+  out.k2 = std::move(pc.k2);
+  out.d1 = std::move(pc.d1);
+  out.d2 = std::move(pc.d2);
+  out.status = std::move(pc.status);
+  out.seconds.fit = clock.lap();
+  return out;
+}
+
+}  // namespace cloudcurves
