@@ -150,7 +150,7 @@ OrientationReport orient_normals(const std::vector<Vec3f>& points, std::vector<V
       }
       // Closed surfaces: flux = 3 x volume x density > 0 for outward normals; caps are positive on
       // their convex side. Flat and saddle-like patches give about zero: undecided.
-      decided = std::abs(flux) > 0.01 * flux_abs && std::abs(flux) > 1e-3 * lever;
+      decided = std::abs(flux) > 0.1 * flux_abs && std::abs(flux) > 1e-3 * lever;
       flip_it = flux < 0;
     } else {
       long long votes = 0;
