@@ -53,5 +53,6 @@ Command add_convert_command(CLI::App& app, const GlobalOptions& global);
 Command add_sample_command(CLI::App& app, const GlobalOptions& global);
 Command add_project_command(CLI::App& app, const GlobalOptions& global);
 Command add_draw_command(CLI::App& app, const GlobalOptions& global);
+Command add_curvature_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace cloudcurves::cli

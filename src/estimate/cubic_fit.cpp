@@ -7,6 +7,7 @@
 #include <limits>
 #include <string>
 
+#include "format.h"
 #include "huge_pages.h"
 #include "parallel_chunks.h"
 
@@ -27,7 +28,7 @@ void validate(const CubicFitOptions& o, const char* function) {
   if (o.min_neighbours < 3)
     throw Error(f + ": fit min_neighbours=" + std::to_string(o.min_neighbours) + " is below 3 (7 unknowns)");
   if (!(o.min_normal_cos >= 0 && o.min_normal_cos < 1))
-    throw Error(f + ": fit min_normal_cos=" + std::to_string(o.min_normal_cos) + " is outside [0, 1)");
+    throw Error(f + ": fit min_normal_cos=" + estimate_detail::num(o.min_normal_cos) + " is outside [0, 1)");
 }
 
 namespace {
