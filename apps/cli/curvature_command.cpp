@@ -100,10 +100,10 @@ int run_curvature(CurvatureCommandOptions& o, const GlobalOptions& global) {
   }
   if (o.timings)
     std::fprintf(stderr,
-                 "seconds: read %.3f, index %.3f, neighbours+normals+selection %.3f, smoothing %.3f, renormals %.3f, "
-                 "orientation %.3f, fit %.3f, write %.3f\n",
-                 loaded.read_seconds, index_seconds, seconds.first_pass, seconds.smoothing, seconds.renormals,
-                 seconds.orientation, seconds.fit, write_seconds);
+                 "seconds: read %.3f, index %.3f, neighbours %.3f, normals %.3f, selection %.3f, smoothing %.3f, "
+                 "renormals %.3f, orientation %.3f, fit %.3f, write %.3f\n",
+                 loaded.read_seconds, index_seconds, seconds.neighbours, seconds.normals, seconds.selection,
+                 seconds.smoothing, seconds.renormals, seconds.orientation, seconds.fit, write_seconds);
   return 0;
 }
 

@@ -9,9 +9,6 @@
 #include <string>
 
 #include "format.h"
-#include "huge_pages.h"
-#include "kernels.h"
-#include "parallel_chunks.h"
 
 namespace cloudcurves {
 
@@ -29,32 +26,6 @@ class Stopwatch {
  private:
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
 };
-
-// find_neighbours, estimate_normals (pca) and select_neighbours fused into one pass over the
-// points (each point's neighbours are still in cache for its normal and selection); the same
-// kernels, so the same bits as the three calls.
-void first_pass(const KdTree& tree, std::size_t k, double angle_deg, NeighbourIndices& neighbours,
-                std::vector<Vec3f>& normals, KeptNeighbours& kept, const ProgressFn& progress) {
-  const std::size_t n = tree.size();
-  const Vec3f* points = tree.cloud().points.data();
-  neighbours.k = k;
-  estimate_detail::assign_large(neighbours.indices, n * k, 0u);
-  estimate_detail::assign_large(normals, n, Vec3f(Vec3f::Zero()));
-  estimate_detail::KeptBuilder builder(n);
-  estimate_detail::for_chunks(n, progress, "neighbours", [&](std::size_t c, std::size_t begin, std::size_t end) {
-    estimate_detail::KnnQuery query(k);
-    estimate_detail::AngleSelector selector(k, angle_deg);
-    for (std::size_t i = begin; i < end; ++i) {
-      std::uint32_t* row = neighbours.indices.data() + i * k;
-      query.row(tree, points, i, row);
-      normals[i] = estimate_detail::pca_normal_at(points, i, row, k);
-      float far2 = 0;
-      const std::size_t count = selector.select(points, i, normals[i], row, far2);
-      builder.add(c, i, selector.kept(), count, std::sqrt(far2));
-    }
-  });
-  kept = builder.finish();
-}
 
 }  // namespace
 
@@ -92,9 +63,14 @@ CurvatureField estimate_curvature(const Cloud& cloud, const KdTree& tree, const 
   CurvatureField out;
   Stopwatch clock;
   const std::vector<Vec3f>& points = cloud.points;
-  NeighbourIndices neighbours;
-  first_pass(tree, m, options.select_angle_deg, neighbours, out.normals, out.kept, progress);
-  out.seconds.first_pass = clock.lap();
+  // Three passes rather than one fused pass: fusing them (one point's query, normal and selection
+  // at a time) measured no faster, the queries lose the tree's nodes from cache in between.
+  NeighbourIndices neighbours = find_neighbours(tree, m, progress);
+  out.seconds.neighbours = clock.lap();
+  out.normals = estimate_normals(points, neighbours, NormalMethod::pca, progress);
+  out.seconds.normals = clock.lap();
+  out.kept = select_neighbours(points, out.normals, neighbours, options.select_angle_deg, progress);
+  out.seconds.selection = clock.lap();
   out.smoothed = smooth_points(points, out.kept, options.smoothing, progress);
   out.seconds.smoothing = clock.lap();
   {

@@ -1,6 +1,7 @@
 #pragma once
-// Per-point kernels shared by the stage functions (normals.cpp, selection.cpp) and the fused
-// first pass of the pipeline (curvature.cpp), so that both give bit-identical results.
+// Per-point kernels of the first stages (neighbours.cpp, normals.cpp, selection.cpp), kept apart
+// from the loops so that a fused pass could reuse them bit for bit. (Fusing the three passes into
+// one was tried and measured no faster: the k-d tree's nodes drop out of cache between queries.)
 #include <cloudcurves/core/cloud.h>
 #include <cloudcurves/estimate/selection.h>
 #include <cloudcurves/index/kdtree.h>

@@ -1,9 +1,8 @@
 #pragma once
 // Per-point estimation for feature lines (SPEC B.1-B.4) in one call: neighbours, PCA normals,
 // angle-criterion selection, smoothing, normals again, orientation, cubic fit. Each stage is also
-// a function of its own (neighbours.h ... cubic_fit.h); estimate_curvature runs the same kernels
-// in this order (the first three fused into one pass over the points), so its result equals that
-// of calling them one after the other.
+// a function of its own (neighbours.h ... cubic_fit.h); estimate_curvature calls exactly those,
+// in this order, so its result equals theirs.
 #include <cloudcurves/core/cloud.h>
 #include <cloudcurves/core/progress.h>
 #include <cloudcurves/estimate/cubic_fit.h>
@@ -31,13 +30,12 @@ struct CurvatureOptions {
   CubicFitOptions fit;              // SPEC B.4
 };
 
-// Wall seconds of each stage. The curvature stage of issue 5 is first_pass + renormals + fit;
-// smoothing and orientation are listed apart.
+// Wall seconds of each stage. The curvature stage of issue 5 is neighbours + normals + selection
+// + renormals + fit; smoothing and orientation are listed apart.
 struct StageSeconds {
-  double first_pass = 0;  // neighbours, PCA normals and angle selection, fused
-  double smoothing = 0, renormals = 0, orientation = 0, fit = 0;
-  double curvature() const { return first_pass + renormals + fit; }
-  double total() const { return first_pass + smoothing + renormals + orientation + fit; }
+  double neighbours = 0, normals = 0, selection = 0, smoothing = 0, renormals = 0, orientation = 0, fit = 0;
+  double curvature() const { return neighbours + normals + selection + renormals + fit; }
+  double total() const { return curvature() + smoothing + orientation; }
 };
 
 // Everything per point, in the cloud's (spatial) order; positions in the cloud's local frame.
@@ -65,8 +63,8 @@ void validate(const CurvatureOptions& options, const char* function);
 // Runs SPEC B.1-B.4 on `cloud` with its k-d tree (built over this very cloud; index_cloud's
 // spatial order makes it about 3x faster). Curvature is estimated on the smoothed cloud and
 // reported per point of the cloud (same indices). Stages run in parallel except the orientation's
-// traversal; the result does not depend on the thread count. Progress stages: "neighbours" (the
-// fused first pass), "smoothing", "renormals", "orientation", "curvature".
+// traversal; the result does not depend on the thread count. Progress stages: "neighbours",
+// "normals", "selection", "smoothing", "renormals", "orientation", "curvature".
 // Throws Error for bad options, a tree over another cloud, fewer than neighbours + 1 points, or
 // input_normals orientation on a cloud without normals. Per-point failures are data (status).
 CurvatureField estimate_curvature(const Cloud& cloud, const KdTree& tree, const CurvatureOptions& options = {},

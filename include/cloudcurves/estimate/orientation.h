@@ -32,7 +32,8 @@ struct OrientationReport {
   std::size_t ambiguous_components = 0; // components whose flux or vote was too close to zero to
                                         // decide (flat or saddle-like open patches): their sign
                                         // makes the mean normal's largest coordinate positive
-  std::vector<std::uint32_t> component; // per point, 0..components-1; kNone for a NaN normal
+  std::vector<std::uint32_t> component; // per point, 0..components-1; kNone for a NaN normal;
+                                        // empty for input_normals
 };
 
 // Orients `normals` (unit vectors or NaN, one per point) in place. Propagation: a Prim traversal
@@ -45,7 +46,9 @@ struct OrientationReport {
 // (ties go last-in first-out), so the traversal is O(edges) and deterministic (serial).
 // A point not reachable from earlier ones through its neighbours' lists but with a visited
 // neighbour of its own joins that neighbour's component. NaN normals stay NaN and are skipped.
-// Then one flip per component by options.method. `reference` is used by input_normals only: one
+// Then one flip per component by options.method: outward counts a component as ambiguous when
+// |flux| <= 0.1 sum_i |n_i . (p_i - c)| or |flux| <= 1e-3 sum_i |p_i - c|; viewpoint when the
+// vote is a tie. `reference` is used by input_normals only: one
 // normal per point (a non-finite or zero one leaves that point's sign as it is).
 // Throws Error for arrays of different sizes, or input_normals without a reference.
 OrientationReport orient_normals(const std::vector<Vec3f>& points, std::vector<Vec3f>& normals,
