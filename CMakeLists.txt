@@ -16,6 +16,7 @@ find_package(nanoflann REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(liblzf REQUIRED)  # PCD binary_compressed (BSD licence)
+find_package(ZLIB REQUIRED)    # deflate for the PNG shading of illustrations
 
 include(GNUInstallDirs)
 
@@ -37,7 +38,7 @@ target_include_directories(cloudcurves
   PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(cloudcurves
   PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
-  PRIVATE nanoflann::nanoflann liblzf::liblzf nlohmann_json::nlohmann_json $<BUILD_INTERFACE:cloudcurves_warnings>)
+  PRIVATE nanoflann::nanoflann liblzf::liblzf ZLIB::ZLIB nlohmann_json::nlohmann_json $<BUILD_INTERFACE:cloudcurves_warnings>)
 set_target_properties(cloudcurves PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(CLOUDCURVES_BUILD_FUZZ)
   target_compile_options(cloudcurves PRIVATE -fsanitize=fuzzer-no-link,address,undefined)

@@ -2,7 +2,7 @@
 # Installs the Debian packages the build and tests need, when any is missing. Safe to rerun.
 set -euo pipefail
 packages=(build-essential cmake g++ clang libclang-rt-14-dev pkg-config
-  libeigen3-dev libnanoflann-dev libcli11-dev nlohmann-json3-dev liblzf-dev
+  libeigen3-dev libnanoflann-dev libcli11-dev nlohmann-json3-dev liblzf-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-ezdxf librsvg2-bin)  # independent readers the tests check our DXF and SVG with
 missing=()

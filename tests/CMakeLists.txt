@@ -18,3 +18,8 @@ if(TARGET cloudcurves_cli)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/external/curves_in_other_tools.sh $<TARGET_FILE:cloudcurves_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(External.CurvesInOtherTools PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
+
+# The stone tool's illustration from its ground-truth ridges, rendered by librsvg.
+add_executable(stone_illustration external/stone_illustration.cpp)
+target_include_directories(stone_illustration PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(stone_illustration PRIVATE cloudcurves cloudcurves_warnings)
