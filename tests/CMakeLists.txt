@@ -2,7 +2,8 @@ find_package(GTest REQUIRED)
 file(GLOB CLOUDCURVES_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(cloudcurves_tests ${CLOUDCURVES_TEST_SOURCES})
 target_include_directories(cloudcurves_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cloudcurves_tests PRIVATE cloudcurves GTest::gtest_main cloudcurves_warnings)
+find_package(ZLIB REQUIRED)  # the illustration test decodes the PNG it embeds
+target_link_libraries(cloudcurves_tests PRIVATE cloudcurves GTest::gtest_main ZLIB::ZLIB cloudcurves_warnings)
 target_compile_definitions(cloudcurves_tests PRIVATE
   CLOUDCURVES_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   CLOUDCURVES_CLI="$<$<TARGET_EXISTS:cloudcurves_cli>:$<TARGET_FILE:cloudcurves_cli>>")

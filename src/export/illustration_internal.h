@@ -68,6 +68,8 @@ struct ViewRaster {
   double spacing = 0;           // of the rasterised points
   double depth_tolerance = 0;   // cloud units
   double closing_radius = 0;    // cloud units
+  double rim_band = 0;          // cloud units: line points this close to the outline are on the
+                                // rim, drawn in every view (two cells)
   std::vector<float> height;    // per node: the front-most p . toward of its points; NaN: none
   std::vector<std::uint8_t> mask;   // the closed occupancy (1 inside the outline)
   std::vector<float> rim_distance;  // per node: distance to the outline (cloud units), 0 outside
@@ -121,13 +123,21 @@ std::vector<Vec2d> simplify(const std::vector<Vec2d>& line, double tolerance, bo
 
 // ---- illustration_visibility.cpp ----
 
-// The parts of a polyline (cloud local frame) visible in the view: points on the surface facing
-// the viewer (within the depth tolerance of the front-most point of their node, or of its filled
-// neighbours) and, when rim_merge > 0, farther than rim_merge (cloud units) from the outline.
-// Transitions are refined by bisection of the segment. Non-finite points end a run; their count
-// is added to `skipped`. Runs of one point are dropped. View coordinates.
+// The parts of a polyline (cloud local frame) visible in the view: points on the rim (within
+// rim_band of the outline) or on the surface facing the viewer (within the depth tolerance of the
+// front-most point of their node, or of its filled neighbours) and, when rim_merge > 0, farther
+// than rim_merge (cloud units) from the outline.
+// Hidden stretches shorter than merge_gap between visible points count as visible; transitions
+// are refined by bisection of the segment; a closed polyline (first point repeated last) visible
+// across its seam gives one run; runs shorter than min_run are dropped. Non-finite points end a
+// run; their count is added to `skipped`. View coordinates.
+struct RunSettings {
+  double rim_merge = 0;  // cloud units; 0 keeps lines on the outline
+  double merge_gap = 0;  // hidden stretches shorter than this (projected) are drawn through
+  double min_run = 0;    // visible runs shorter than this (projected) are dropped
+};
 std::vector<std::vector<Vec2d>> visible_runs(const ViewRaster& raster, const std::vector<Vec3d>& polyline,
-                                             double rim_merge, std::size_t& skipped);
+                                             const RunSettings& settings, std::size_t& skipped);
 bool visible(const ViewRaster& raster, const Vec3d& p, double rim_merge);
 
 // ---- illustration_shading.cpp ----

@@ -91,6 +91,7 @@ void validate(const IllustrationOptions& o, const char* f) {
   positive("cell_spacings", o.cell_spacings);
   non_negative("valley_dash_mm", o.valley_dash_mm);
   non_negative("rim_merge_mm", o.rim_merge_mm);
+  non_negative("min_run_mm", o.min_run_mm);
   non_negative("margin_mm", o.margin_mm);
   non_negative("gap_mm", o.gap_mm);
   non_negative("spacing", o.spacing);
@@ -181,13 +182,17 @@ Illustration draw_illustration(const Cloud& cloud, const std::vector<FeatureLine
     view.loops = trace_outline(view.raster.mask, view.raster.grid, o.min_loop_fraction,
                                o.outline_smoothing_spacings * spacing, simplify_tolerance);
     view.runs.resize(lines.size());
+    RunSettings runs;
+    runs.rim_merge = rim_merge;
+    runs.merge_gap = 3 * view.raster.grid.cell;
+    runs.min_run = o.min_run_mm / o.scale;
     IllustrationViewReport vr;
     vr.name = o.views[v];
     vr.outline_loops = view.loops.size();
     std::size_t skipped = 0;
     for (std::size_t l = 0; l < lines.size(); ++l) {
       if (lines[l].type == FeatureType::valley && !o.valleys) continue;
-      view.runs[l] = visible_runs(view.raster, polylines[l], rim_merge, skipped);
+      view.runs[l] = visible_runs(view.raster, polylines[l], runs, skipped);
       for (auto& run : view.runs[l]) run = simplify(run, simplify_tolerance / 2, false);
       if (!view.runs[l].empty()) ++vr.lines_drawn;
       vr.runs += view.runs[l].size();

@@ -189,6 +189,7 @@ ViewRaster rasterise(const RasterPoints& rp, const ViewAxes& axes, const RasterS
     cell *= std::max(1.01, std::sqrt(nx * ny / static_cast<double>(s.max_cells)));
   }
   const double coarsening = cell / s.cell;
+  r.rim_band = 2 * cell;
   r.depth_tolerance = s.depth_tolerance * coarsening;
   const Grid& g = r.grid;
   const float nan = std::numeric_limits<float>::quiet_NaN();

@@ -2,6 +2,7 @@
 // raster (a z-buffer of the cloud's points), split into visible runs.
 #include "export/illustration_internal.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace cloudcurves::illustration_detail {
@@ -30,20 +31,46 @@ bool visible(const ViewRaster& r, const Vec3d& p, double rim_merge) {
       }
     if (!found) return false;
   }
+  if (rim_merge > 0 && r.rim_distance[c] < rim_merge) return false;  // left to the outline
+  // On the rim a line belongs to every view: at a grazing silhouette the heights within one
+  // cell span far more than any tolerance, so depth cannot tell front from back there.
+  if (r.rim_distance[c] <= r.rim_band) return true;
   if (!(reference == reference)) return false;
-  if (p.dot(r.axes.toward) < reference - r.depth_tolerance) return false;  // behind the surface
-  if (rim_merge > 0 && r.rim_distance[c] < rim_merge) return false;        // left to the outline
-  return true;
+  return p.dot(r.axes.toward) >= reference - r.depth_tolerance;  // not behind the surface
 }
 
 std::vector<std::vector<Vec2d>> visible_runs(const ViewRaster& r, const std::vector<Vec3d>& polyline,
-                                             double rim_merge, std::size_t& skipped) {
-  std::vector<std::vector<Vec2d>> runs;
-  std::vector<Vec2d> run;
-  auto finish = [&] {
-    if (run.size() >= 2) runs.push_back(std::move(run));
-    run.clear();
+                                             const RunSettings& settings, std::size_t& skipped) {
+  const std::size_t n = polyline.size();
+  const double rim_merge = settings.rim_merge;
+  // 0 hidden, 1 visible, 2 not finite (ends a run).
+  std::vector<std::uint8_t> state(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!polyline[k].allFinite()) {
+      state[k] = 2;
+      ++skipped;
+    } else {
+      state[k] = visible(r, polyline[k], rim_merge) ? 1 : 0;
+    }
+  }
+  auto projected_length = [&](std::size_t from, std::size_t to) {
+    double len = 0;
+    for (std::size_t k = from; k < to; ++k) len += (r.axes.project(polyline[k + 1]) - r.axes.project(polyline[k])).norm();
+    return len;
   };
+  // Hidden stretches shorter than merge_gap between visible points are drawn through: at a
+  // grazing slope the depth test flickers, and a line broken into dashes there is clutter.
+  for (std::size_t k = 0; k < n;) {
+    if (state[k] != 0 || k == 0 || state[k - 1] != 1) {
+      ++k;
+      continue;
+    }
+    std::size_t end = k;
+    while (end < n && state[end] == 0) ++end;
+    if (end < n && state[end] == 1 && projected_length(k - 1, end) < settings.merge_gap)
+      for (std::size_t m = k; m < end; ++m) state[m] = 1;
+    k = end;
+  }
   // The last visible point on the segment from a (visible) towards b (hidden), by bisection.
   auto edge = [&](const Vec3d& a, const Vec3d& b) {
     double lo = 0, hi = 1;
@@ -54,28 +81,54 @@ std::vector<std::vector<Vec2d>> visible_runs(const ViewRaster& r, const std::vec
     }
     return r.axes.project(a + lo * (b - a));
   };
-  bool previous = false;
-  for (std::size_t k = 0; k < polyline.size(); ++k) {
-    const Vec3d& p = polyline[k];
-    if (!p.allFinite()) {
-      ++skipped;
+  std::vector<std::vector<Vec2d>> runs;
+  std::vector<Vec2d> run;
+  bool starts_at_first = false, ends_at_last = false;
+  auto finish = [&] {
+    if (run.size() >= 2) runs.push_back(std::move(run));
+    run.clear();
+  };
+  for (std::size_t k = 0; k < n; ++k) {
+    if (state[k] == 2) {
       finish();
-      previous = false;
       continue;
     }
-    const bool now = visible(r, p, rim_merge);
-    const bool have_previous = k > 0 && polyline[k - 1].allFinite();
+    const bool now = state[k] == 1;
+    const bool previous = k > 0 && state[k - 1] == 1;
     if (now) {
-      if (!previous && have_previous) run.push_back(edge(p, polyline[k - 1]));
-      run.push_back(r.axes.project(p));
+      if (k == 0) starts_at_first = true;
+      if (!previous && k > 0 && state[k - 1] == 0) run.push_back(edge(polyline[k], polyline[k - 1]));
+      run.push_back(r.axes.project(polyline[k]));
+      if (k + 1 == n) ends_at_last = true;
     } else if (previous) {
-      run.push_back(edge(polyline[k - 1], p));
+      run.push_back(edge(polyline[k - 1], polyline[k]));
       finish();
     }
-    previous = now;
   }
   finish();
-  return runs;
+  // A closed line (first point repeated last) visible across its seam is one run.
+  if (runs.size() >= 2 && starts_at_first && ends_at_last && n > 2 && polyline.front() == polyline.back()) {
+    std::vector<Vec2d> joined = std::move(runs.back());
+    joined.insert(joined.end(), runs.front().begin() + 1, runs.front().end());
+    runs.pop_back();
+    runs.front() = std::move(joined);
+  }
+  // Runs shorter than min_run are specks, not lines; with rim_merge, a run that stays within
+  // twice rim_merge of the outline hugs it (a line just inside the outline, cut into pieces
+  // where its distance wavers about rim_merge) and is left to the outline too.
+  std::vector<std::vector<Vec2d>> kept;
+  for (auto& rn : runs) {
+    double len = 0, farthest = 0;
+    for (std::size_t k = 0; k < rn.size(); ++k) {
+      if (k > 0) len += (rn[k] - rn[k - 1]).norm();
+      int i = 0, j = 0;
+      if (r.grid.node(rn[k], i, j)) farthest = std::max(farthest, static_cast<double>(r.rim_distance[r.grid.at(i, j)]));
+    }
+    if (len < settings.min_run) continue;
+    if (rim_merge > 0 && farthest < 2 * rim_merge) continue;
+    kept.push_back(std::move(rn));
+  }
+  return kept;
 }
 
 }  // namespace cloudcurves::illustration_detail

@@ -38,6 +38,8 @@ struct IllustrationOptions {
   // Lithic style: parts of lines within this distance (print mm) of the outline are left to the
   // outline, so a cutting edge found as a line does not double it; 0 keeps every part.
   double rim_merge_mm = 0.4;
+  double min_run_mm = 0.5;       // visible pieces of lines shorter than this (print mm) are
+                                 // dropped (specks where a line grazes the rim)
   double margin_mm = 5;          // around the drawing
   double gap_mm = 10;            // between views
   bool scale_bar = true;
