@@ -24,3 +24,6 @@ endif()
 add_executable(stone_illustration external/stone_illustration.cpp)
 target_include_directories(stone_illustration PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stone_illustration PRIVATE cloudcurves cloudcurves_warnings)
+add_test(NAME External.IllustrationInRsvg
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/external/illustration_in_rsvg.sh $<TARGET_FILE:stone_illustration> ${PROJECT_SOURCE_DIR})
+set_tests_properties(External.IllustrationInRsvg PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -3,6 +3,7 @@
 // the scale bar; stroke widths per line kind in both styles; the embedded PNG decoded with zlib;
 // alignment under rigid motions; degenerate inputs.
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/export/curves.h>
 #include <cloudcurves/export/illustration.h>
 #include <cloudcurves/sample/analytic.h>
 #include <cloudcurves/sample/stone_tool.h>
@@ -22,6 +23,7 @@
 #include <vector>
 
 #include "export/illustration_internal.h"
+#include "export/svg_support.h"
 #include "support/random_cloud.h"
 #include "support/stone_lines.h"
 #include "support/temp_dir.h"
@@ -925,4 +927,28 @@ TEST(IllustrationEdgeCases, LargeCloudsAreRasterisedFromASubset) {
   o.spacing = ill.report.spacing * std::sqrt(60000.0 / 300000.0);
   const Illustration given = draw_illustration(disc, {}, o);
   EXPECT_NEAR(given.report.spacing, ill.report.spacing, 0.05 * ill.report.spacing);
+}
+
+// ---- the SVG helpers shared with the curve preview ----
+
+TEST(SvgSupport, EscapesAndFixedPrecision) {
+  EXPECT_EQ(export_detail::xml_escape("a<b & \"c\" 'd'>"), "a&lt;b &amp; &quot;c&quot; &apos;d&apos;&gt;");
+  EXPECT_EQ(export_detail::fixed(1.005, 2), "1");  // 1.00 (binary 1.00499...) trimmed
+  EXPECT_EQ(export_detail::fixed(12.3456), "12.35");
+  EXPECT_EQ(export_detail::fixed(-0.001), "0");
+  EXPECT_EQ(export_detail::fixed(-2.5, 3), "-2.5");
+  EXPECT_EQ(export_detail::fixed(std::nan("")), "0");
+  // The curve preview escapes curve ids in its <title>s (it did not before).
+  test::TempDir dir;
+  ExportedCurve curve;
+  curve.id = "edge <1> & more";
+  curve.points = {Vec3d(0, 0, 0), Vec3d(1, 2, 0)};
+  write_curves(dir.path("c.svg"), {curve});
+  Node root;
+  ASSERT_NO_THROW(root = parse(test::read_text(dir.path("c.svg"))));
+  std::string title;
+  visit(root, [&](const Node& n, const Node*) {
+    if (n.name == "title") title = n.text;
+  });
+  EXPECT_EQ(title, curve.id);
 }

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "export/svg_support.h"
 #include "io/atomic_file.h"
 
 namespace cloudcurves {
@@ -129,7 +130,7 @@ void write_svg(std::ostream& out, const std::vector<ExportedCurve>& curves, cons
       out << buf;
     }
     out << "\"";
-    if (!curves[c].id.empty()) out << "><title>" << curves[c].id << "</title></polyline>\n";
+    if (!curves[c].id.empty()) out << "><title>" << export_detail::xml_escape(curves[c].id) << "</title></polyline>\n";
     else out << "/>\n";
   }
   out << "</svg>\n";

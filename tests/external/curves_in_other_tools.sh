@@ -19,29 +19,6 @@ for mode in smooth-spline subdivide; do
   done
   /usr/bin/python3 "$src/tests/external/check_dxf.py" "$work/$mode.dxf" "$work/$mode.json"
   rsvg-convert --format png --width 800 -o "$work/$mode.png" "$work/$mode.svg"
-  # A PNG of 800 px width whose pixels are not all one colour: decode it with the standard library.
-  /usr/bin/python3 - "$work/$mode.png" <<'PY'
-import struct, sys, zlib
-data = open(sys.argv[1], "rb").read()
-assert data[:8] == b"\x89PNG\r\n\x1a\n", "not a PNG"
-pos, idat, width, height, colour = 8, b"", 0, 0, 0
-while pos < len(data):
-    length, kind = struct.unpack(">I4s", data[pos:pos + 8])
-    body = data[pos + 8:pos + 8 + length]
-    if kind == b"IHDR":
-        width, height, depth, colour = struct.unpack(">IIBB", body[:10])
-    elif kind == b"IDAT":
-        idat += body
-    pos += 12 + length
-raw = zlib.decompress(idat)
-channels = {6: 4, 2: 3, 4: 2, 0: 1}[colour]
-stride = width * channels + 1
-distinct = set()
-for y in range(0, height, 4):
-    row = raw[y * stride + 1:(y + 1) * stride]  # filter byte skipped; filtered bytes still vary
-    distinct.update(row[::channels * 7])
-assert width == 800 and height > 50, (width, height)
-assert len(distinct) > 2, "the rendered SVG is blank"
-print(f"rsvg-convert: {sys.argv[1]}: {width} x {height}, drawn")
-PY
+  # A PNG of 800 px width whose pixels are not all one colour, decoded with the standard library.
+  /usr/bin/python3 "$src/tests/external/check_png.py" "$work/$mode.png" --width 800 --drawn
 done
