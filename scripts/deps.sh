@@ -4,7 +4,7 @@
 # from Debian only where no node is installed (the npm packages need node >= 20: scripts/web.sh).
 set -euo pipefail
 packages=(build-essential cmake g++ clang libclang-rt-14-dev pkg-config
-  libeigen3-dev libnanoflann-dev libcli11-dev nlohmann-json3-dev liblzf-dev
+  libeigen3-dev libnanoflann-dev libcli11-dev nlohmann-json3-dev liblzf-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-ezdxf librsvg2-bin  # independent readers the tests check our DXF and SVG with
   libcpp-httplib-dev chromium)

@@ -5,7 +5,8 @@ if(NOT TARGET cloudcurves_server)
 endif()
 add_executable(cloudcurves_tests ${CLOUDCURVES_TEST_SOURCES})
 target_include_directories(cloudcurves_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cloudcurves_tests PRIVATE cloudcurves GTest::gtest_main cloudcurves_warnings)
+find_package(ZLIB REQUIRED)  # the illustration test decodes the PNG it embeds
+target_link_libraries(cloudcurves_tests PRIVATE cloudcurves GTest::gtest_main ZLIB::ZLIB cloudcurves_warnings)
 if(TARGET cloudcurves_server)
   target_link_libraries(cloudcurves_tests PRIVATE cloudcurves_server PkgConfig::HTTPLIB)
 endif()
@@ -37,3 +38,11 @@ if(TARGET cloudcurves_cli AND TARGET cloudcurves_server)
   endif()
   set_tests_properties(web_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
+
+# The stone tool's illustration from its ground-truth ridges, rendered by librsvg.
+add_executable(stone_illustration external/stone_illustration.cpp)
+target_include_directories(stone_illustration PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(stone_illustration PRIVATE cloudcurves cloudcurves_warnings)
+add_test(NAME External.IllustrationInRsvg
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/external/illustration_in_rsvg.sh $<TARGET_FILE:stone_illustration> ${PROJECT_SOURCE_DIR})
+set_tests_properties(External.IllustrationInRsvg PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
