@@ -55,5 +55,6 @@ Command add_project_command(CLI::App& app, const GlobalOptions& global);
 Command add_draw_command(CLI::App& app, const GlobalOptions& global);
 Command add_serve_command(CLI::App& app, const GlobalOptions& global);
 Command add_curvature_command(CLI::App& app, const GlobalOptions& global);
+Command add_features_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace cloudcurves::cli

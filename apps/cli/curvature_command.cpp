@@ -10,6 +10,7 @@
 #include <map>
 
 #include "cli_common.h"
+#include "estimate_flags.h"
 
 namespace cloudcurves::cli {
 
@@ -17,14 +18,9 @@ namespace {
 
 struct CurvatureCommandOptions {
   std::string cloud, out;
-  CurvatureOptions estimate;
-  std::string smoothing = "gaussian";
-  std::string orient = "outward";
-  std::string fit_normals = "quadric";
-  std::vector<double> viewpoint;
+  EstimateFlags estimate;
   bool ascii = false;
   int precision = 9;
-  bool timings = false;
   InputOptions input;
 };
 
@@ -54,25 +50,12 @@ int run_curvature(CurvatureCommandOptions& o, const GlobalOptions& global) {
   const CloudFormat format = format_for_path(o.out);  // refuse a bad extension before the work
   if (format == CloudFormat::off || format == CloudFormat::obj)
     throw Error(o.out + ": " + format_name(format) + " cannot hold the curvature fields; use .ply, .pcd or .xyz/.txt/.csv");
-  CurvatureOptions options = o.estimate;
-  options.smoothing.method = o.smoothing == "taubin" ? SmoothingMethod::taubin : SmoothingMethod::gaussian;
-  options.fit_normals = o.fit_normals == "pca" ? NormalMethod::pca : NormalMethod::quadric;
-  if (o.orient == "input") options.orientation.method = OrientationMethod::input_normals;
-  if (o.orient == "viewpoint") {
-    if (o.viewpoint.size() != 3) throw Error("curvature: --orient viewpoint needs --viewpoint X Y Z");
-    options.orientation.method = OrientationMethod::viewpoint;
-  } else if (!o.viewpoint.empty()) {
-    throw Error("curvature: --viewpoint is only used with --orient viewpoint");
-  }
-  validate(options, "curvature");  // refuse bad parameters before loading
+  CurvatureOptions options = o.estimate.resolve("curvature");
 
   ProgressBar bar(global.progress());
   LoadedCloud loaded = load(o.cloud, o.input, global, bar);
   Cloud& cloud = loaded.cloud;
-  if (options.orientation.method == OrientationMethod::input_normals && !cloud.has_normals())
-    throw Error(o.cloud + ": --orient input needs normals in the input (PLY nx ny nz; XYZ family: --normals)");
-  if (options.orientation.method == OrientationMethod::viewpoint)
-    options.orientation.viewpoint = Vec3d(o.viewpoint[0], o.viewpoint[1], o.viewpoint[2]) - cloud.origin;
+  o.estimate.apply_cloud(options, cloud, o.cloud);
   const auto start = std::chrono::steady_clock::now();
   const KdTree tree = index_cloud(cloud);
   const double index_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -98,7 +81,7 @@ int run_curvature(CurvatureCommandOptions& o, const GlobalOptions& global) {
       std::fprintf(stderr, "; %zu component(s)%s", components, ambiguous ? ", orientation of flat ones by +axis" : "");
     std::fprintf(stderr, "; wrote %s\n", o.out.c_str());
   }
-  if (o.timings)
+  if (o.estimate.timings)
     std::fprintf(stderr,
                  "seconds: read %.3f, index %.3f, neighbours %.3f, normals %.3f, selection %.3f, smoothing %.3f, "
                  "renormals %.3f, orientation %.3f, fit %.3f, write %.3f\n",
@@ -118,39 +101,11 @@ Command add_curvature_command(CLI::App& app, const GlobalOptions& global) {
                   "OUT.ply/.pcd/.xyz...: the input points in their order with nx ny nz, k1 k2, d1x d1y d1z, "
                   "d2x d2y d2z, sp (s_p) and status (0 ok, 1 too few neighbours, 2 no tangent plane, 3 singular fit)")
       ->required();
-  sub->add_option("--neighbours", o->estimate.neighbours, "M nearest neighbours (SPEC B.1)")
-      ->check(CLI::Range(3, 1000))
-      ->capture_default_str();
-  sub->add_option("--angle", o->estimate.select_angle_deg, "Angle criterion in degrees, 0 keeps all M (SPEC B.2)")
-      ->check(CLI::Range(0.0, 179.0))
-      ->capture_default_str();
-  sub->add_option("--smooth-iterations", o->estimate.smoothing.iterations, "Smoothing iterations, 0: none (SPEC B.3)")
-      ->check(CLI::Range(0, 1000))
-      ->capture_default_str();
-  sub->add_option("--smoothing", o->smoothing, "gaussian, or taubin (lambda then mu per iteration: no shrinking)")
-      ->check(CLI::IsMember({"gaussian", "taubin"}))
-      ->capture_default_str();
-  sub->add_option("--lambda", o->estimate.smoothing.lambda, "Smoothing step, 0 < lambda < 1")->capture_default_str();
-  sub->add_option("--mu", o->estimate.smoothing.mu, "Taubin's inflating step, mu < -lambda")->capture_default_str();
-  sub->add_option("--sigma", o->estimate.smoothing.sigma_ratio,
-                  "Gaussian weight width as a fraction of s_p (each point's farthest kept neighbour)")
-      ->capture_default_str();
-  sub->add_option("--orient", o->orient,
-                  "outward: propagate, then out of each component; viewpoint: propagate, then towards --viewpoint; "
-                  "input: the sign of the input normals")
-      ->check(CLI::IsMember({"outward", "viewpoint", "input"}))
-      ->capture_default_str();
-  sub->add_option("--viewpoint", o->viewpoint, "X Y Z of the scanner (cloud coordinates) for --orient viewpoint")
-      ->expected(3);
-  sub->add_option("--fit-normals", o->fit_normals,
-                  "Normals for the fit: quadric (PCA refined by a local quadric) or pca (SPEC B.1 as written)")
-      ->check(CLI::IsMember({"quadric", "pca"}))
-      ->capture_default_str();
+  o->estimate.add_to(*sub, "--sigma");
   sub->add_flag("--ascii", o->ascii, "PLY/PCD: write ascii instead of binary");
   sub->add_option("--precision", o->precision, "Significant digits of ascii floats")
       ->check(CLI::Range(1, 17))
       ->capture_default_str();
-  sub->add_flag("--timings", o->timings, "Print the seconds of each stage on stderr");
   o->input.add_to(*sub);
   return {sub, [o, &global] { return run_curvature(*o, global); }};
 }

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   const std::vector<Command> commands = {add_info_command(app, global), add_convert_command(app, global),
                                          add_sample_command(app, global), add_project_command(app, global),
                                          add_draw_command(app, global), add_curvature_command(app, global),
+                                         add_features_command(app, global),
                                          add_serve_command(app, global)};
   try {
     app.parse(argc, argv);

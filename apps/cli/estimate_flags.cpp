@@ -1,0 +1,61 @@
+#include "estimate_flags.h"
+
+#include <cloudcurves/core/error.h>
+
+namespace cloudcurves::cli {
+
+void EstimateFlags::add_to(CLI::App& sub, const std::string& smooth_sigma_flag) {
+  sub.add_option("--neighbours", estimate.neighbours, "M nearest neighbours (SPEC B.1)")
+      ->check(CLI::Range(3, 1000))
+      ->capture_default_str();
+  sub.add_option("--angle", estimate.select_angle_deg, "Angle criterion in degrees, 0 keeps all M (SPEC B.2)")
+      ->check(CLI::Range(0.0, 179.0))
+      ->capture_default_str();
+  sub.add_option("--smooth-iterations", estimate.smoothing.iterations, "Smoothing iterations, 0: none (SPEC B.3)")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
+  sub.add_option("--smoothing", smoothing, "gaussian, or taubin (lambda then mu per iteration: no shrinking)")
+      ->check(CLI::IsMember({"gaussian", "taubin"}))
+      ->capture_default_str();
+  sub.add_option("--lambda", estimate.smoothing.lambda, "Smoothing step, 0 < lambda < 1")->capture_default_str();
+  sub.add_option("--mu", estimate.smoothing.mu, "Taubin's inflating step, mu < -lambda")->capture_default_str();
+  sub.add_option(smooth_sigma_flag, estimate.smoothing.sigma_ratio,
+                 "Gaussian weight width as a fraction of s_p (each point's farthest kept neighbour)")
+      ->capture_default_str();
+  sub.add_option("--orient", orient,
+                 "outward: propagate, then out of each component; viewpoint: propagate, then towards --viewpoint; "
+                 "input: the sign of the input normals")
+      ->check(CLI::IsMember({"outward", "viewpoint", "input"}))
+      ->capture_default_str();
+  sub.add_option("--viewpoint", viewpoint, "X Y Z of the scanner (cloud coordinates) for --orient viewpoint")
+      ->expected(3);
+  sub.add_option("--fit-normals", fit_normals,
+                 "Normals for the fit: quadric (PCA refined by a local quadric) or pca (SPEC B.1 as written)")
+      ->check(CLI::IsMember({"quadric", "pca"}))
+      ->capture_default_str();
+  sub.add_flag("--timings", timings, "Print the seconds of each stage on stderr");
+}
+
+CurvatureOptions EstimateFlags::resolve(const char* command) const {
+  CurvatureOptions options = estimate;
+  options.smoothing.method = smoothing == "taubin" ? SmoothingMethod::taubin : SmoothingMethod::gaussian;
+  options.fit_normals = fit_normals == "pca" ? NormalMethod::pca : NormalMethod::quadric;
+  if (orient == "input") options.orientation.method = OrientationMethod::input_normals;
+  if (orient == "viewpoint") {
+    if (viewpoint.size() != 3) throw Error(std::string(command) + ": --orient viewpoint needs --viewpoint X Y Z");
+    options.orientation.method = OrientationMethod::viewpoint;
+  } else if (!viewpoint.empty()) {
+    throw Error(std::string(command) + ": --viewpoint is only used with --orient viewpoint");
+  }
+  validate(options, command);  // refuse bad parameters before loading
+  return options;
+}
+
+void EstimateFlags::apply_cloud(CurvatureOptions& options, const Cloud& cloud, const std::string& path) const {
+  if (options.orientation.method == OrientationMethod::input_normals && !cloud.has_normals())
+    throw Error(path + ": --orient input needs normals in the input (PLY nx ny nz; XYZ family: --normals)");
+  if (options.orientation.method == OrientationMethod::viewpoint)
+    options.orientation.viewpoint = Vec3d(viewpoint[0], viewpoint[1], viewpoint[2]) - cloud.origin;
+}
+
+}  // namespace cloudcurves::cli

@@ -1,0 +1,29 @@
+#pragma once
+// The per-point estimation flags (SPEC B.1-B.4) shared by `curvature` and `features`.
+#include <cloudcurves/core/cloud.h>
+#include <cloudcurves/estimate/curvature.h>
+
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+namespace cloudcurves::cli {
+
+struct EstimateFlags {
+  CurvatureOptions estimate;
+  std::string smoothing = "gaussian";
+  std::string orient = "outward";
+  std::string fit_normals = "quadric";
+  std::vector<double> viewpoint;
+  bool timings = false;
+
+  // `smooth_sigma_flag` names the Gaussian width option: "--sigma" for `curvature`, where the name
+  // is free, "--smooth-sigma" for `features`, whose --sigma is the curvature threshold.
+  void add_to(CLI::App& app, const std::string& smooth_sigma_flag);
+  // The options the flags describe, validated; throws Error naming `command`.
+  CurvatureOptions resolve(const char* command) const;
+  // What needs the loaded cloud: the viewpoint in its local frame, input normals present.
+  void apply_cloud(CurvatureOptions& options, const Cloud& cloud, const std::string& path) const;
+};
+
+}  // namespace cloudcurves::cli

@@ -1,0 +1,181 @@
+// `cloudcurves features CLOUD -o OUTDIR`: feature lines for illustration (SPEC B.1-B.8): the
+// per-point estimates, ridge and valley lines, their modification and smoothing; writes
+// ridges.obj, valleys.obj, lines.json, illustration.svg and, with --dxf, lines.dxf.
+#include <cloudcurves/core/error.h>
+#include <cloudcurves/estimate/curvature.h>
+#include <cloudcurves/export/feature_export.h>
+#include <cloudcurves/export/illustration.h>
+#include <cloudcurves/features/feature_lines.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "cli_common.h"
+#include "estimate_flags.h"
+
+namespace cloudcurves::cli {
+
+namespace {
+
+struct FeaturesCommandOptions {
+  std::string cloud, out;
+  EstimateFlags estimate;
+  FeatureLineOptions lines;
+  std::string junctions = "continue";
+  bool no_close = false;
+  bool dxf = false;
+  bool no_svg = false;
+  std::string style = "lithic";
+  std::string views = "front,back";
+  bool no_align = false;
+  std::string unit = "mm";
+  double scale = 1;
+  InputOptions input;
+};
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::vector<std::string> split_views(const std::string& text) {
+  std::vector<std::string> views;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t comma = text.find(',', start);
+    const std::string v = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    if (v != "front" && v != "back" && v != "left" && v != "right")
+      throw Error("features: --views: '" + v + "' is not a view (front, back, left, right)");
+    views.push_back(v);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return views;
+}
+
+int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
+  FeatureLineOptions lines = o.lines;
+  lines.junctions = o.junctions == "split" ? JunctionRule::split : JunctionRule::continue_;
+  lines.close_open_ends = !o.no_close;
+  validate(lines, "features");
+  IllustrationOptions drawing;
+  drawing.style = o.style == "analysis" ? IllustrationStyle::analysis : IllustrationStyle::lithic;
+  drawing.views = split_views(o.views);
+  drawing.align = !o.no_align;
+  drawing.unit = o.unit;
+  drawing.scale = o.scale;
+  CurvatureOptions estimate = o.estimate.resolve("features");
+  if (std::filesystem::exists(o.out) && !std::filesystem::is_directory(o.out))
+    throw Error(o.out + ": exists and is not a folder");
+
+  const auto start = std::chrono::steady_clock::now();
+  ProgressBar bar(global.progress());
+  LoadedCloud loaded = load(o.cloud, o.input, global, bar);
+  Cloud& cloud = loaded.cloud;
+  o.estimate.apply_cloud(estimate, cloud, o.cloud);
+  auto t0 = std::chrono::steady_clock::now();
+  const KdTree tree = index_cloud(cloud);
+  const double spacing = mean_spacing(tree);
+  const double index_seconds = seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  const CurvatureField field = estimate_curvature(cloud, tree, estimate, bar.callback());
+  const double curvature_seconds = seconds_since(t0);
+  const FeatureInput input{cloud.size(), cloud.points.data(), field.k1.data(), field.k2.data(),
+                           field.d1.data(), field.d2.data(), field.kept.spacing.data()};
+  t0 = std::chrono::steady_clock::now();
+  const FeatureLines result = extract_feature_lines(input, tree, spacing, lines, bar.callback());
+  const double lines_seconds = seconds_since(t0);
+  bar.clear();
+
+  nlohmann::json parameters = {{"cloud", o.cloud},
+                               {"neighbours", estimate.neighbours},
+                               {"select_angle_deg", estimate.select_angle_deg},
+                               {"smoothing_iterations", estimate.smoothing.iterations},
+                               {"sigma", result.report.sigma},
+                               {"sigma_automatic", result.report.automatic_sigma},
+                               {"axes", lines.axes},
+                               {"slice", result.report.slice},
+                               {"slice_spacings", lines.slice_spacings},
+                               {"max_axis_angle_deg", lines.max_axis_angle_deg},
+                               {"sharp", result.report.sharp},
+                               {"close_open_ends", lines.close_open_ends},
+                               {"junctions", o.junctions}};
+  FeatureExportOptions out;
+  out.dxf = o.dxf;
+  out.parameters_json = parameters.dump();
+  t0 = std::chrono::steady_clock::now();
+  write_feature_lines(o.out, cloud, result, out);
+  if (!o.no_svg) {
+    drawing.spacing = spacing;
+    if (drawing.style == IllustrationStyle::analysis) cloud.normals = field.normals;  // shading
+    write_illustration((std::filesystem::path(o.out) / "illustration.svg").string(), cloud, result.lines, drawing);
+  }
+  const double write_seconds = seconds_since(t0);
+  if (!global.quiet) {
+    std::size_t ridges = 0, sharp = 0;
+    for (const auto& l : result.lines) {
+      ridges += l.type == FeatureType::ridge;
+      sharp += l.sharp;
+    }
+    std::fprintf(stderr,
+                 "features of %zu points: sigma %.4g%s, %zu ridge and %zu valley lines (%zu sharp), %zu junctions; "
+                 "wrote %s\n",
+                 cloud.size(), result.report.sigma, result.report.automatic_sigma ? " (automatic)" : "", ridges,
+                 result.lines.size() - ridges, sharp, result.report.junctions, o.out.c_str());
+    if (o.estimate.timings)
+      std::fprintf(stderr, "seconds: read %.2f, index %.2f, curvature %.2f, lines %.2f, write %.2f, total %.2f\n",
+                   loaded.read_seconds, index_seconds, curvature_seconds, lines_seconds, write_seconds,
+                   seconds_since(start) + loaded.read_seconds);
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command add_features_command(CLI::App& app, const GlobalOptions& global) {
+  auto o = std::make_shared<FeaturesCommandOptions>();
+  CLI::App* sub = app.add_subcommand("features", "Ridge and valley lines and a line drawing (SPEC B.1-B.8)");
+  sub->add_option("CLOUD", o->cloud, "Point cloud")->required();
+  sub->add_option("-o,--output", o->out,
+                  "Output folder: ridges.obj, valleys.obj, lines.json, illustration.svg (and lines.dxf)")
+      ->required();
+  sub->add_option("--sigma", o->lines.sigma,
+                  "Curvature threshold (1/unit) of ridge and valley points (SPEC B.5); 0 or absent: automatic, "
+                  "max(20 / diagonal, median + 6 MAD of |kappa|)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--axes", o->lines.axes, "Slicing axes, letters of xyz (SPEC B.6; the paper: xy for thin tools)")
+      ->capture_default_str();
+  sub->add_option("--slice", o->lines.slice_spacings, "Slab thickness d in mean point spacings (SPEC B.6)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_option("--min-line", o->lines.min_line_spacings, "Remove lines shorter than this (spacings)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_option("--min-branch", o->lines.min_branch_spacings,
+                  "Remove branches from a free end to a junction shorter than this (spacings)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_option("--sharp", o->lines.sharp, "K(l) above which a line is sharp and drawn thick (1/unit); 0: 2 x sigma")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--no-close", o->no_close, "Leave open line ends open (skip SPEC B.7.1)");
+  sub->add_option("--junctions", o->junctions,
+                  "continue: lines that continue each other through a junction stay one smooth line (the scar "
+                  "removed last); split: every junction ends every branch (SPEC B.8 as written)")
+      ->check(CLI::IsMember({"continue", "split"}))
+      ->capture_default_str();
+  sub->add_flag("--dxf", o->dxf, "Also write lines.dxf (R12 3D polylines on RIDGES, RIDGES_SHARP, VALLEYS... layers)");
+  sub->add_flag("--no-svg", o->no_svg, "Do not draw illustration.svg");
+  sub->add_option("--style", o->style, "lithic: black line drawing; analysis: ridges blue, valleys red over the points")
+      ->check(CLI::IsMember({"lithic", "analysis"}))
+      ->capture_default_str();
+  sub->add_option("--views", o->views, "Views to draw, comma-separated: front, back, left, right")->capture_default_str();
+  sub->add_flag("--no-align", o->no_align, "Draw in the cloud's axes instead of its principal axes");
+  sub->add_option("--unit", o->unit, "Unit of the cloud, for the scale bar")->capture_default_str();
+  sub->add_option("--scale", o->scale, "Drawing millimetres per cloud unit")->check(CLI::PositiveNumber)->capture_default_str();
+  o->estimate.add_to(*sub, "--smooth-sigma");
+  o->input.add_to(*sub);
+  return {sub, [o, &global] { return run_features(*o, global); }};
+}
+
+}  // namespace cloudcurves::cli

@@ -1,0 +1,157 @@
+// Feature lines end to end on sampled shapes with known ridges (SPEC B, issue 5 item 7): the
+// knapped stone tool (ground-truth scar boundaries from its construction), a noisy stone tool, a
+// box (12 edges) and a plane (nothing). Curvature by estimate_curvature, lines by
+// extract_feature_lines, all with their defaults.
+#include <cloudcurves/core/parallel.h>
+#include <cloudcurves/estimate/curvature.h>
+#include <cloudcurves/features/feature_lines.h>
+#include <cloudcurves/sample/analytic.h>
+#include <cloudcurves/sample/stone_tool.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace cloudcurves;
+
+namespace {
+
+struct Extracted {
+  Cloud cloud;
+  FeatureLines lines;
+  double spacing = 0;
+};
+
+Extracted extract(Cloud cloud, const FeatureLineOptions& options = {}) {
+  Extracted e;
+  const KdTree tree = index_cloud(cloud);
+  e.spacing = mean_spacing(tree);
+  const CurvatureField f = estimate_curvature(cloud, tree);
+  const FeatureInput in{cloud.size(), cloud.points.data(), f.k1.data(), f.k2.data(), f.d1.data(), f.d2.data(),
+                        f.kept.spacing.data()};
+  e.lines = extract_feature_lines(in, tree, e.spacing, options);
+  e.cloud = std::move(cloud);
+  return e;
+}
+
+struct Score {
+  double recall = 0, precision = 0;
+};
+
+// Recall: the fraction of ground-truth ridge points (every 0.5 mm) within `tolerance` of an
+// extracted ridge line; precision: the fraction of extracted line points (the smoothed
+// polylines) within `tolerance` of a ground-truth ridge.
+Score score(const Extracted& e, const std::vector<std::vector<Vec3d>>& truth, double tolerance) {
+  Cloud line_cloud, truth_cloud;
+  for (const auto& l : e.lines.lines)
+    if (l.type == FeatureType::ridge)
+      for (const Vec3d& p : l.polyline) line_cloud.points.push_back((p + e.cloud.origin).cast<float>());
+  for (const auto& r : truth)
+    for (const Vec3d& p : r) truth_cloud.points.push_back(p.cast<float>());
+  Score s;
+  if (line_cloud.empty() || truth_cloud.empty()) return s;
+  const KdTree lines(line_cloud), ridges(truth_cloud);
+  std::size_t hit = 0;
+  for (const Vec3f& p : truth_cloud.points) hit += std::sqrt(lines.knn(p, 1)[0].dist2) <= tolerance;
+  s.recall = static_cast<double>(hit) / static_cast<double>(truth_cloud.size());
+  hit = 0;
+  for (const Vec3f& p : line_cloud.points) hit += std::sqrt(ridges.knn(p, 1)[0].dist2) <= tolerance;
+  s.precision = static_cast<double>(hit) / static_cast<double>(line_cloud.size());
+  return s;
+}
+
+}  // namespace
+
+TEST(StoneToolLines, RidgesFoundAtTheScarBoundaries) {
+  const sample::StoneTool tool = sample::make_stone_tool(1);
+  sample::SampleOptions o;
+  o.points = 100000;
+  const Extracted e = extract(sample::sample_stone_tool(tool, o));
+  const Score s = score(e, sample::ridge_curves(tool, 0.5), 1.0);
+  SCOPED_TRACE(::testing::Message() << "seed 1, 100k points, spacing " << e.spacing << ", sigma " << e.lines.report.sigma);
+  EXPECT_GE(s.recall, 0.90) << s.recall;
+  EXPECT_GE(s.precision, 0.95) << s.precision;
+  // The cutting edge is sharp and drawn thick; most ridge length is sharp.
+  double sharp = 0, total = 0;
+  for (const auto& l : e.lines.lines) {
+    double len = 0;
+    for (std::size_t k = 1; k < l.polyline.size(); ++k) len += (l.polyline[k] - l.polyline[k - 1]).norm();
+    total += len;
+    if (l.sharp) sharp += len;
+  }
+  EXPECT_GT(sharp, 0.3 * total);
+}
+
+TEST(StoneToolLines, NoisyScanStillFindsThem) {
+  // Noise of +-0.05 mm along the normal (a quarter of the 0.21 mm spacing, like a 0.05 mm scanner).
+  const sample::StoneTool tool = sample::make_stone_tool(2);
+  sample::SampleOptions o;
+  o.points = 100000;
+  o.seed = 2;
+  o.noise = 0.05;
+  const Extracted e = extract(sample::sample_stone_tool(tool, o));
+  const Score s = score(e, sample::ridge_curves(tool, 0.5), 1.0);
+  SCOPED_TRACE(::testing::Message() << "seed 2, noise 0.05 mm, sigma " << e.lines.report.sigma);
+  EXPECT_GE(s.recall, 0.85) << s.recall;
+  EXPECT_GE(s.precision, 0.90) << s.precision;
+}
+
+TEST(BoxLines, TheTwelveEdgesAndNothingElse) {
+  // A 40 x 30 x 20 box sliced along all three axes: every edge within 1.5 spacings of a ridge line, no ridge point farther
+  // than 3 spacings from an edge, no valleys.
+  sample::SampleOptions o;
+  o.points = 60000;
+  o.seed = 4;
+  const Vec3d size(40, 30, 20);
+  FeatureLineOptions lines;
+  lines.axes = "xyz";  // edges along z are more than 60 degrees from X and Y: the default "xy" skips them
+  const Extracted e = extract(sample::sample_box(size, o), lines);
+  std::vector<std::vector<Vec3d>> edges;
+  const Vec3d h = size / 2;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int s1 : {-1, 1})
+      for (int s2 : {-1, 1}) {
+        std::vector<Vec3d> edge;
+        for (double t = -1; t <= 1.0001; t += 0.01) {
+          Vec3d p;
+          p[axis] = t * h[axis];
+          p[(axis + 1) % 3] = s1 * h[(axis + 1) % 3];
+          p[(axis + 2) % 3] = s2 * h[(axis + 2) % 3];
+          edge.push_back(p);
+        }
+        edges.push_back(edge);
+      }
+  // The corners are rounded off by the neighbourhoods: score the middle 80% of each edge.
+  std::vector<std::vector<Vec3d>> middles;
+  for (const auto& edge : edges) middles.emplace_back(edge.begin() + 20, edge.end() - 20);
+  const Score recall = score(e, middles, 1.5 * e.spacing + 0.3);
+  const Score precision = score(e, edges, 3 * e.spacing + 0.3);
+  EXPECT_GE(recall.recall, 0.95);
+  EXPECT_GE(precision.precision, 0.97);
+  for (const auto& l : e.lines.lines) EXPECT_EQ(l.type, FeatureType::ridge);
+}
+
+TEST(PlaneLines, NoLinesAndNoError) {
+  sample::SampleOptions o;
+  o.points = 20000;
+  o.noise = 0.001;
+  const Extracted e = extract(sample::sample_plane(10, 10, o));
+  EXPECT_TRUE(e.lines.lines.empty());
+}
+
+TEST(StoneToolLines, ResultsDoNotDependOnTheThreadCount) {
+  const sample::StoneTool tool = sample::make_stone_tool(3);
+  sample::SampleOptions o;
+  o.points = 30000;
+  o.seed = 3;
+  const Cloud cloud = sample::sample_stone_tool(tool, o);
+  set_thread_count(1);
+  const Extracted one = extract(cloud);
+  set_thread_count(2);
+  const Extracted two = extract(cloud);
+  set_thread_count(0);
+  ASSERT_EQ(one.lines.lines.size(), two.lines.lines.size());
+  for (std::size_t i = 0; i < one.lines.lines.size(); ++i) {
+    EXPECT_EQ(one.lines.lines[i].points, two.lines.lines[i].points);
+    EXPECT_EQ(one.lines.lines[i].polyline, two.lines.lines[i].polyline);
+  }
+}
