@@ -46,3 +46,9 @@ target_link_libraries(stone_illustration PRIVATE cloudcurves cloudcurves_warning
 add_test(NAME External.IllustrationInRsvg
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/external/illustration_in_rsvg.sh $<TARGET_FILE:stone_illustration> ${PROJECT_SOURCE_DIR})
 set_tests_properties(External.IllustrationInRsvg PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+if(TARGET cloudcurves_cli)
+  add_test(NAME External.FeaturesInOtherTools
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/external/features_in_other_tools.sh $<TARGET_FILE:cloudcurves_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(External.FeaturesInOtherTools PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()

@@ -274,3 +274,69 @@ TEST_F(Cli, ProjectAndDrawOnEmptyOnePointAndFarClouds) {
   EXPECT_FALSE(fs::exists(path("c.obj")));
   EXPECT_FALSE(fs::exists(path("o2.json")));
 }
+
+TEST_F(Cli, FeaturesWritesTheLinesTheDrawingAndTheParameters) {
+  ASSERT_EQ(run_cli("-q sample stone -n 30000 -o " + path("stone.ply")).code, 0);
+  const CliRun r = run_cli("features " + path("stone.ply") + " -o " + path("out") + " --dxf");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("ridge"), std::string::npos) << r.out;
+  for (const char* f : {"ridges.obj", "valleys.obj", "lines.json", "illustration.svg", "lines.dxf"})
+    EXPECT_TRUE(fs::exists(fs::path(path("out")) / f)) << f;
+  std::ifstream in(fs::path(path("out")) / "lines.json");
+  const auto json = nlohmann::json::parse(in);
+  ASSERT_TRUE(json.contains("parameters"));
+  EXPECT_TRUE(json["parameters"]["sigma_automatic"].get<bool>());
+  EXPECT_EQ(json["parameters"]["axes"], "xy");
+  std::size_t ridges = 0;
+  for (const auto& line : json["lines"]) {
+    ASSERT_TRUE(line["type"] == "ridge" || line["type"] == "valley");
+    EXPECT_GE(line["points"].size(), 2u);
+    EXPECT_TRUE(line.contains("sharp"));
+    // Cubic, or lower for lines too short for four control points.
+    const std::size_t controls = line["spline"]["control_points"].size();
+    EXPECT_EQ(line["spline"]["degree"].get<std::size_t>(), std::min<std::size_t>(3, controls - 1));
+    ridges += line["type"] == "ridge";
+  }
+  EXPECT_GT(ridges, 10u);
+  // One OBJ `l` record per ridge line.
+  std::ifstream obj(fs::path(path("out")) / "ridges.obj");
+  std::string text;
+  std::size_t l_records = 0;
+  while (std::getline(obj, text)) l_records += text.rfind("l ", 0) == 0;
+  EXPECT_EQ(l_records, ridges);
+  // The source indices refer to the file's order: the first line's first point is a file point.
+  const auto first = json["lines"][0]["source_points"][0].get<std::size_t>();
+  EXPECT_LT(first, 30000u);
+}
+
+TEST_F(Cli, FeaturesRefusesBadInputAndLeavesNothing) {
+  write_text("few.xyz", "0 0 0\n1 0 0\n0 1 0\n1 1 0\n0.5 0.5 0.1\n");
+  CliRun r = run_cli("features " + path("few.xyz") + " -o " + path("out"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("neighbours"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(path("out") + "/lines.json"));
+  ASSERT_EQ(run_cli("-q sample stone -n 5000 -o " + path("stone.ply")).code, 0);
+  r = run_cli("features " + path("stone.ply") + " -o " + path("o2") + " --views front,top");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("top"), std::string::npos) << r.out;
+  r = run_cli("features " + path("stone.ply") + " -o " + path("o3") + " --axes xq");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("axes"), std::string::npos) << r.out;
+  write_text("file", "x");
+  r = run_cli("features " + path("stone.ply") + " -o " + path("file"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("not a folder"), std::string::npos) << r.out;
+}
+
+TEST_F(Cli, FeaturesOnAPlaneGiveEmptyValidFiles) {
+  std::string grid;
+  for (int j = 0; j < 60; ++j)
+    for (int i = 0; i < 60; ++i) grid += std::to_string(i * 0.5) + " " + std::to_string(j * 0.5) + " 0\n";
+  write_text("plane.xyz", grid);
+  const CliRun r = run_cli("features " + path("plane.xyz") + " -o " + path("out") + " --dxf");
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(path("out") + "/lines.json");
+  const auto json = nlohmann::json::parse(in);
+  EXPECT_TRUE(json["lines"].empty());
+  EXPECT_TRUE(fs::exists(path("out") + "/illustration.svg"));
+}
