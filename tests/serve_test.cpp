@@ -4,6 +4,7 @@
 //
 // Eigen comes before httplib.h, whose <resolv.h> defines a macro `_res` that breaks Eigen.
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/sample/analytic.h>
 
 #include "server.h"
 
@@ -102,7 +103,7 @@ TEST_F(Serve, InfoAndPointBuffers) {
   EXPECT_EQ(info["name"], "plane.xyz");
   EXPECT_NEAR(info["spacing"].get<double>(), 1.0, 1e-6);
   EXPECT_EQ(info["bbox"]["max"], json({100.0, 100.0, 0.0}));
-  EXPECT_FALSE(info["features"]["available"].get<bool>());
+  EXPECT_TRUE(info["features"]["available"].get<bool>());  // this build has Part B
 
   r = client().Get("/api/points");
   ASSERT_EQ(r->status, 200);
@@ -461,7 +462,11 @@ TEST_F(Serve, RefusesForeignHostsAndOrigins) {
 }
 
 TEST_F(Serve, FeatureEndpointsAnswer501WithoutABackend) {
-  start();
+  srv::ServerOptions options;
+  options.features = [](const cloudcurves::Cloud&, const cloudcurves::KdTree&) {
+    return std::unique_ptr<srv::FeatureBackend>();
+  };
+  start(options);
   expect_error(client().Get("/api/features"), 501, "", "not available");
   expect_error(post("/api/features", R"({"sigma": 0.3})"), 501, "", "not available");
   expect_error(client().Get("/api/features/jobs/1"), 501);
@@ -641,4 +646,54 @@ TEST(ServeSetup, RefusesAnEmptyCloudAndABusyPort) {
   srv::Server b(plane_cloud(), "b", o);
   EXPECT_THROW(b.bind(), cloudcurves::Error);
   EXPECT_EQ(a.url(), "http://127.0.0.1:" + std::to_string(a.port()) + "/");
+}
+
+TEST(ServeFeatures, TheLibraryBackendFindsTheEdgesOfABox) {
+  // The real backend (estimate_curvature + extract_feature_lines) on a sampled box: ridge lines
+  // near its edges, the automatic threshold reported, a second job with a new sigma factor
+  // reusing the estimates.
+  cloudcurves::sample::SampleOptions o;
+  o.points = 20000;
+  srv::ServerOptions options;
+  options.port = 0;
+  srv::Server server(cloudcurves::sample::sample_box(cloudcurves::Vec3d(40, 30, 20), o), "box.ply", options);
+  server.start();
+  httplib::Client c("127.0.0.1", server.port());
+  c.set_read_timeout(60);
+  auto run = [&](const std::string& params) {
+    auto r = c.Post("/api/features", params, kJsonType.c_str());
+    EXPECT_TRUE(r && r->status == 202) << (r ? r->body : "no answer");
+    const std::string url = json::parse(r->body)["url"];
+    for (int k = 0; k < 600; ++k) {
+      auto s = c.Get(url.c_str());
+      const json j = json::parse(s->body);
+      if (j["state"] != "running") return j;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return json();
+  };
+  const json first = run(R"({"axes": ["x", "y", "z"]})");
+  ASSERT_EQ(first["state"], "done") << first.dump();
+  EXPECT_GT(first["automatic_sigma"].get<double>(), 0);
+  EXPECT_NEAR(first["sigma"].get<double>(), first["automatic_sigma"].get<double>(), 1e-12);
+  ASSERT_GE(first["lines"].size(), 3u);
+  for (const auto& line : first["lines"]) {
+    EXPECT_EQ(line["kind"], "ridge");
+    for (const auto& p : line["points"]) {
+      // On an edge: at least two coordinates at a face (|x| = 20, |y| = 15, |z| = 10), within 1
+      // (4 spacings), except where lines round a corner (within 3 of it).
+      const double ax = std::abs(p[0].get<double>()), ay = std::abs(p[1].get<double>()), az = std::abs(p[2].get<double>());
+      const int at_faces = (std::abs(ax - 20) < 1) + (std::abs(ay - 15) < 1) + (std::abs(az - 10) < 1);
+      const double to_corner = std::hypot(std::hypot(ax - 20, ay - 15), az - 10);
+      EXPECT_TRUE(at_faces >= 2 || to_corner < 3) << p.dump();
+    }
+  }
+  const json second = run(R"({"axes": ["x", "y", "z"], "sigma_factor": 2})");
+  ASSERT_EQ(second["state"], "done");
+  EXPECT_NEAR(second["sigma"].get<double>(), 2 * first["automatic_sigma"].get<double>(), 1e-9);
+  EXPECT_LT(second["seconds"].get<double>(), first["seconds"].get<double>());  // estimates reused
+  auto bad = c.Post("/api/features", R"({"sigma_factor": 1000})", kJsonType.c_str());
+  ASSERT_TRUE(bad);
+  EXPECT_EQ(bad->status, 400);
+  server.stop();
 }

@@ -6,10 +6,6 @@
 
 namespace cloudcurves::server {
 
-FeatureBackendFactory make_feature_backend() {
-  return {};  // SPEC Part B is not in this build yet
-}
-
 const char* to_string(JobState state) {
   switch (state) {
     case JobState::running: return "running";

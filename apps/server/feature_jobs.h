@@ -25,7 +25,9 @@ namespace cloudcurves::server {
 
 // The panel's parameters (SPEC B.1-B.6), as the front end sends them.
 struct FeatureParams {
-  double sigma = 0.3;              // B.5 curvature threshold (1/length, the cloud's unit)
+  double sigma = 0;                // B.5 curvature threshold (1/length, the cloud's unit); 0: automatic
+  double sigma_factor = 1;         // with sigma 0: this times the automatic threshold (the panel's
+                                   // slider, which so needs no units)
   int neighbours = 30;             // M of B.1
   double slice_spacings = 2;       // B.6 slab thickness d, in mean point spacings
   bool axes[3] = {true, true, false};  // B.6 slicing axes X, Y, Z
@@ -38,10 +40,13 @@ struct FeatureLine {
   std::string kind;           // "ridge" or "valley"
   std::vector<Vec3d> points;  // world coordinates, at least 2
   double strength = 0;        // B.7.2 mean curvature magnitude K(l), for line weights
+  bool sharp = false;         // K(l) above the sharp threshold (drawn thick)
 };
 
 struct FeatureResult {
   std::vector<FeatureLine> lines;
+  double sigma = 0;            // the threshold used
+  double automatic_sigma = 0;  // the automatic threshold, when sigma was automatic
 };
 
 // One computation over one cloud. extract() runs on a job thread; it calls progress (stage,
@@ -58,7 +63,8 @@ class FeatureBackend {
 // which outlive it.
 using FeatureBackendFactory = std::function<std::unique_ptr<FeatureBackend>(const Cloud& cloud, const KdTree& tree)>;
 
-// The factory of this build: empty until Part B lands.
+// The factory of this build: the library's estimate_curvature + extract_feature_lines
+// (feature_backend.cpp).
 FeatureBackendFactory make_feature_backend();
 
 enum class JobState { running, done, failed, cancelled };

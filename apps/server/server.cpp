@@ -95,6 +95,10 @@ FeatureParams parse_feature_params(const app::JsonInput& in) {
     p.sigma = in.number(j["sigma"], "/sigma");
     if (p.sigma < 0) in.fail("/sigma", "must be >= 0");
   }
+  if (j.contains("sigma_factor")) {
+    p.sigma_factor = in.number(j["sigma_factor"], "/sigma_factor");
+    if (!(p.sigma_factor >= 0.01 && p.sigma_factor <= 100)) in.fail("/sigma_factor", "expected [0.01, 100]");
+  }
   if (j.contains("neighbours")) p.neighbours = static_cast<int>(in.integer(j["neighbours"], "/neighbours", 7, 200));
   if (j.contains("slice_spacings")) {
     p.slice_spacings = in.number(j["slice_spacings"], "/slice_spacings");
@@ -128,6 +132,7 @@ nlohmann::json params_json(const FeatureParams& p) {
   for (int a = 0; a < 3; ++a)
     if (p.axes[a]) axes.push_back(std::string(1, static_cast<char>('x' + a)));
   return {{"sigma", p.sigma},
+          {"sigma_factor", p.sigma_factor},
           {"neighbours", p.neighbours},
           {"slice_spacings", p.slice_spacings},
           {"axes", axes},
@@ -145,9 +150,11 @@ nlohmann::json job_json(const JobSnapshot& s) {
     for (const FeatureLine& l : s.result->lines) {
       nlohmann::json pts = nlohmann::json::array();
       for (const auto& p : l.points) pts.push_back(app::vec3_json(p));
-      lines.push_back({{"kind", l.kind}, {"strength", l.strength}, {"points", std::move(pts)}});
+      lines.push_back({{"kind", l.kind}, {"strength", l.strength}, {"sharp", l.sharp}, {"points", std::move(pts)}});
     }
     j["lines"] = std::move(lines);
+    j["sigma"] = s.result->sigma;
+    if (s.result->automatic_sigma > 0) j["automatic_sigma"] = s.result->automatic_sigma;
   }
   return j;
 }
@@ -267,7 +274,7 @@ struct Server::Impl {
 
   void features_or_501() const {
     if (!features)
-      throw HttpError(501, "feature lines are not available in this build (SPEC Part B is not merged yet)");
+      throw HttpError(501, "feature lines are not available in this server (no feature backend)");
   }
 
   void export_curves(const httplib::Request& req, httplib::Response& res) {

@@ -5,15 +5,23 @@ import { api, ApiError } from './api.js';
 
 const $ = (id) => document.getElementById(id);
 
+// The slider is log2 of a factor on the automatic threshold, so it needs no units.
+const sigmaFactor = () => 2 ** Number($('sigma').value);
+let usedSigma = null;  // the threshold of the lines shown, 1/unit
+function showSigma() {
+  const used = usedSigma === null ? '' : ` = ${usedSigma.toPrecision(3)}/unit`;
+  $('sigma-value').textContent = `auto ×${sigmaFactor().toFixed(2)}${used}`;
+}
+
 export async function initFeatures({ viewer, status, reportError }) {
   const fieldset = $('features-controls');
   try {
     const info = await api('GET', '/api/features');
     const d = info.defaults || {};
-    if (d.sigma !== undefined) $('sigma').value = d.sigma;
+    if (d.sigma_factor !== undefined) $('sigma').value = Math.log2(d.sigma_factor);
     if (d.neighbours !== undefined) $('neighbours').value = d.neighbours;
     if (d.slice_spacings !== undefined) $('slice').value = d.slice_spacings;
-    $('sigma-value').textContent = Number($('sigma').value).toFixed(2);
+    showSigma();
   } catch (e) {
     fieldset.disabled = true;
     const notice = $('features-unavailable');
@@ -29,7 +37,7 @@ export async function initFeatures({ viewer, status, reportError }) {
   const paramsOf = () => {
     const axes = ['x', 'y', 'z'].filter((a) => $(`axis-${a}`).checked);
     return {
-      sigma: Number($('sigma').value),
+      sigma_factor: sigmaFactor(),
       neighbours: Math.round(Number($('neighbours').value)),
       slice_spacings: Number($('slice').value),
       axes,
@@ -66,6 +74,8 @@ export async function initFeatures({ viewer, status, reportError }) {
         const ridges = s.lines.filter((l) => l.kind === 'ridge').length;
         $('features-status').textContent =
           `${ridges} ridge and ${s.lines.length - ridges} valley lines in ${s.seconds.toFixed(1)} s`;
+        usedSigma = s.sigma;
+        showSigma();
         viewer.setFeatureLines($('features-show').checked ? s.lines : null);
         lastLines = s.lines;
         return;
@@ -81,7 +91,8 @@ export async function initFeatures({ viewer, status, reportError }) {
 
   let lastLines = null;
   const schedule = () => {
-    $('sigma-value').textContent = Number($('sigma').value).toFixed(2);
+    usedSigma = null;
+    showSigma();
     if (!$('features-live').checked) return;
     clearTimeout(timer);
     timer = setTimeout(run, 250);

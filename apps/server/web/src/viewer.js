@@ -323,7 +323,7 @@ export class Viewer {
       return;
     }
     this.featureObject = [];
-    for (const [kind, colour] of [['ridge', '#ff8c1a'], ['valley', '#1a8cff']]) {
+    for (const [kind, colour] of [['ridge', '#1f5cff'], ['valley', '#e0302a']]) {  // as the analysis drawing
       const flat = [];
       for (const l of lines) {
         if (l.kind !== kind) continue;

@@ -332,10 +332,18 @@ test('the feature panel: lines when the build has Part B, a clear notice otherwi
   }
   assert.equal(res.status, 200);
   await page.locator('#features-live').uncheck();
+  // The last is smooth: at the automatic threshold it has no feature lines (tested in C++); a
+  // quarter of it picks up its rounded edges.
+  await page.locator('#sigma').fill('-2');
   await page.locator('#extract').click();
   await page.waitForFunction(() => /ridge and/.test(document.getElementById('features-status').textContent), null,
     { timeout: 120000 });
   const drawn = await page.evaluate(() => (window.cloudcurves.viewer.featureObject || []).length);
   assert.ok(drawn > 0, 'no feature lines drawn');
+  const latest = await (await fetch(url + 'api/features')).json();
+  const job = await (await fetch(url + `api/features/jobs/${latest.latest}`)).json();
+  assert.ok(job.lines.length > 0, 'the job has no lines');
+  assert.ok(Math.abs(job.sigma - 0.25 * job.automatic_sigma) < 1e-9 * job.sigma, 'sigma is not a quarter of the automatic one');
+  assert.match(await page.locator('#sigma-value').textContent(), /×0\.25 = /);
   await shot('07-features.png');
 });
