@@ -871,6 +871,31 @@ TEST(IllustrationEdgeCases, EmptyCloudOnePointAndNaN) {
   EXPECT_EQ(find_id(root, "front-line1"), nullptr);
 }
 
+TEST(IllustrationEdgeCases, DegenerateShapesDrawWithoutError) {
+  test::Rng rng(9);
+  Cloud line, duplicates, far_apart;
+  for (int i = 0; i < 2000; ++i) {
+    line.points.emplace_back(static_cast<float>(rng.uniform(0, 50)), 0.f, 0.f);  // collinear
+    duplicates.points.emplace_back(3.f, 4.f, 5.f);
+    // two small discs a million units apart: the raster's cell grows to keep the grid bounded
+    const float cx = i % 2 ? 1e6f : 0.f;
+    const double t = rng.uniform(0, 2 * M_PI), r = std::sqrt(rng.uniform(0, 1));
+    far_apart.points.emplace_back(cx + static_cast<float>(r * std::cos(t)), static_cast<float>(r * std::sin(t)), 0.f);
+  }
+  for (const Cloud* c : {&line, &duplicates, &far_apart}) {
+    Illustration ill;
+    ASSERT_NO_THROW(ill = draw_illustration(*c, {line_of({Vec3d(0, 0, 0), Vec3d(1, 0, 0)})}, {}));
+    EXPECT_NO_THROW(parse(ill.svg));
+    EXPECT_GT(ill.report.scale_bar, 0);
+    EXPECT_LT(ill.report.seconds, 1.0);  // the grid is bounded by the points, not the extent
+  }
+  // A collinear cloud has no area: no outline loop (a raster line one cell wide blurs below one
+  // half), but the view still has its extent along the line.
+  const Illustration thin = draw_illustration(line, {}, unaligned());
+  EXPECT_EQ(outline_of(parse(thin.svg), "front").loops.size(), 0u);
+  EXPECT_NEAR(thin.report.views[0].width, 50, 0.1);
+}
+
 TEST(IllustrationEdgeCases, LinesByCloudIndicesAndBadIndices) {
   const Cloud sphere = sample::sample_sphere(10, {20000, 17});
   FeatureLine byIndex;

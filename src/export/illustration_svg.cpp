@@ -172,6 +172,9 @@ Illustration draw_illustration(const Cloud& cloud, const std::vector<FeatureLine
   settings.layer_window = 4.5 * spacing;
   settings.layer_gap = settings.depth_tolerance;
   settings.accumulate_normals = analysis && !rp.normals.empty();
+  // A grid far larger than the points can fill (stray points far off) only costs time: at most
+  // 64 cells per point (the stone tool at 250k points needs about one), between 250k and 4M.
+  settings.max_cells = std::clamp<std::size_t>(64 * rp.points.size(), 250000, 4000000);
   const double rim_merge = analysis ? 0.0 : o.rim_merge_mm / o.scale;
   const double simplify_tolerance = 0.02 / o.scale;  // 0.02 print mm
 
@@ -257,8 +260,8 @@ Illustration draw_illustration(const Cloud& cloud, const std::vector<FeatureLine
       << fixed(width_mm) << ' ' << fixed(height_mm) << "\">\n";
   out << "<title>" << xml_escape(o.title.empty() ? "cloudcurves illustration" : o.title) << "</title>\n";
   auto vec = [](const Vec3d& a) { return fixed(a.x(), 4) + " " + fixed(a.y(), 4) + " " + fixed(a.z(), 4); };
-  out << "<desc>cloudcurves illustration, style " << to_string(o.style) << "; 1 " << xml_escape(o.unit) << " = "
-      << fixed(s, 6) << " mm on the page (user unit: 1 mm); front view axes in the cloud's local frame: right "
+  out << "<desc>cloudcurves illustration, style " << to_string(o.style) << "; scale: 1 cloud unit ("
+      << xml_escape(o.unit) << ") = " << fixed(s, 6) << " mm on the page (user unit: 1 mm); front view axes in the cloud's local frame: right "
       << vec(frame.right) << ", up " << vec(frame.up) << ", toward the viewer " << vec(frame.toward)
       << "; point spacing " << fixed(spacing, 6) << "</desc>\n";
   out << "<rect width=\"100%\" height=\"100%\" fill=\"#fff\"/>\n";
