@@ -73,6 +73,8 @@ struct ViewRaster {
   std::vector<float> height;    // per node: the front-most p . toward of its points; NaN: none
   std::vector<std::uint8_t> mask;   // the closed occupancy (1 inside the outline)
   std::vector<float> rim_distance;  // per node: distance to the outline (cloud units), 0 outside
+  std::vector<float> slack;         // per node: the largest height step to a 4-neighbour (cloud
+                                    // units, at most 10 cells), added to the depth tolerance
   std::vector<float> normal_sum;    // 3 per node (analysis with normals): sum of the facing
                                     // normals of the points near the front-most depth
   Vec2d min = Vec2d::Zero(), max = Vec2d::Zero();  // extent of the projected points
@@ -87,7 +89,8 @@ struct RasterSettings {
 // Projects the points, fills `height` (front-most per node), drops the heights of nodes that
 // see only the far side (a node whose height is more than layer_gap below another's within
 // layer_window), closes the occupancy into `mask` (illustration_outline.cpp), fills the heights
-// of the empty and dropped nodes inside it from their neighbours, and measures rim_distance.
+// of the empty and dropped nodes inside it from their neighbours, and measures slack and
+// rim_distance.
 // Points must be finite and non-empty.
 ViewRaster rasterise(const RasterPoints& points, const ViewAxes& axes, const RasterSettings& settings);
 
@@ -125,7 +128,8 @@ std::vector<Vec2d> simplify(const std::vector<Vec2d>& line, double tolerance, bo
 
 // The parts of a polyline (cloud local frame) visible in the view: points on the rim (within
 // rim_band of the outline) or on the surface facing the viewer (within the depth tolerance of the
-// front-most point of their node, or of its filled neighbours) and, when rim_merge > 0, farther
+// front-most point of their node plus its slack, or of its filled neighbours) and, when
+// rim_merge > 0, farther
 // than rim_merge (cloud units) from the outline.
 // Hidden stretches shorter than merge_gap between visible points count as visible; transitions
 // are refined by bisection of the segment; a closed polyline (first point repeated last) visible

@@ -281,6 +281,21 @@ ViewRaster rasterise(const RasterPoints& rp, const ViewAxes& axes, const RasterS
     if (!changed) break;
     r.height = next;
   }
+  // Slack of the depth test: the largest height step to a 4-neighbour. A node's front-most point
+  // may sit anywhere in it, so on a surface steep in the view (a face seen at a grazing angle) a
+  // line point on that surface can be that much below the node's height and still be in front.
+  // Capped at 10 cells (about 84 degrees); the rim band covers the silhouette itself.
+  r.slack.assign(g.size(), 0.f);
+  for (int j = 1; j + 1 < g.ny; ++j)
+    for (int i = 1; i + 1 < g.nx; ++i) {
+      const std::size_t c = g.at(i, j);
+      const float h0 = r.height[c];
+      if (!r.mask[c] || !(h0 == h0)) continue;
+      float step = 0;
+      for (const std::size_t n : {c - 1, c + 1, c - g.nx, c + g.nx})
+        if (r.mask[n] && r.height[n] == r.height[n]) step = std::max(step, std::abs(r.height[n] - h0));
+      r.slack[c] = std::min(step, static_cast<float>(10 * cell));
+    }
   // Distance from each inside node to the outline, which runs half a cell outside the mask's
   // last nodes.
   std::vector<std::uint8_t> outside(g.size());

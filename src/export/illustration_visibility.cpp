@@ -36,7 +36,7 @@ bool visible(const ViewRaster& r, const Vec3d& p, double rim_merge) {
   // cell span far more than any tolerance, so depth cannot tell front from back there.
   if (r.rim_distance[c] <= r.rim_band) return true;
   if (!(reference == reference)) return false;
-  return p.dot(r.axes.toward) >= reference - r.depth_tolerance;  // not behind the surface
+  return p.dot(r.axes.toward) >= reference - r.depth_tolerance - r.slack[c];  // not behind the surface
 }
 
 std::vector<std::vector<Vec2d>> visible_runs(const ViewRaster& r, const std::vector<Vec3d>& polyline,
