@@ -748,12 +748,13 @@ TEST(IllustrationPng, AnalysisShadingIsLightInsideAndWhiteOutside) {
     // base64 back to bytes
     const std::string b64 = href.substr(href.find(',') + 1);
     std::string bytes;
-    int bits = 0, acc = 0;
+    int bits = 0;
+    unsigned acc = 0;
     for (char ch : b64) {
       const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
       const char* at = std::strchr(table, ch);
       if (ch == '=' || !at) break;
-      acc = (acc << 6) | static_cast<int>(at - table);
+      acc = ((acc << 6) | static_cast<unsigned>(at - table)) & 0xffffffu;
       bits += 6;
       if (bits >= 8) {
         bits -= 8;
