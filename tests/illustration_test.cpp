@@ -978,3 +978,19 @@ TEST(SvgSupport, EscapesAndFixedPrecision) {
   });
   EXPECT_EQ(title, curve.id);
 }
+
+TEST(IllustrationScale, FullSizeForToolsInMillimetresElseAPrintableOneTwoFive) {
+  EXPECT_EQ(automatic_scale(116, "mm"), 1);
+  EXPECT_EQ(automatic_scale(20, "mm"), 1);
+  EXPECT_EQ(automatic_scale(400, "mm"), 1);
+  EXPECT_EQ(automatic_scale(1.0, "unit"), 200);    // a unit-size CAD model prints 200 mm long
+  EXPECT_EQ(automatic_scale(0.116, "m"), 2000);    // a tool scanned in metres: 232 mm
+  EXPECT_EQ(automatic_scale(5, "mm"), 50);         // a microlith, 250 mm
+  EXPECT_EQ(automatic_scale(2000, "mm"), 0.1);     // a statue, 200 mm
+  for (double length : {0.003, 0.7, 13.0, 999.0, 123456.0}) {
+    const double printed = length * automatic_scale(length, "m");
+    EXPECT_GE(printed, 100 - 1e-9) << length;
+    EXPECT_LE(printed, 250 + 1e-9) << length;
+  }
+  EXPECT_THROW(automatic_scale(0, "mm"), Error);
+}

@@ -31,7 +31,7 @@ struct FeaturesCommandOptions {
   std::string views = "front,back";
   bool no_align = false;
   std::string unit = "mm";
-  double scale = 1;
+  double scale = 0;  // 0: automatic_scale
   InputOptions input;
 };
 
@@ -64,7 +64,7 @@ int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
   drawing.views = split_views(o.views);
   drawing.align = !o.no_align;
   drawing.unit = o.unit;
-  drawing.scale = o.scale;
+  drawing.scale = o.scale > 0 ? o.scale : 1;  // automatic: set once the cloud is loaded
   CurvatureOptions estimate = o.estimate.resolve("features");
   if (std::filesystem::exists(o.out) && !std::filesystem::is_directory(o.out))
     throw Error(o.out + ": exists and is not a folder");
@@ -108,6 +108,7 @@ int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
   write_feature_lines(o.out, cloud, result, out);
   if (!o.no_svg) {
     drawing.spacing = spacing;
+    if (!(o.scale > 0)) drawing.scale = automatic_scale(bounding_box(cloud).extent().maxCoeff(), drawing.unit);
     if (drawing.style == IllustrationStyle::analysis) cloud.normals = field.normals;  // shading
     write_illustration((std::filesystem::path(o.out) / "illustration.svg").string(), cloud, result.lines, drawing);
   }
@@ -172,7 +173,10 @@ Command add_features_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--views", o->views, "Views to draw, comma-separated: front, back, left, right")->capture_default_str();
   sub->add_flag("--no-align", o->no_align, "Draw in the cloud's axes instead of its principal axes");
   sub->add_option("--unit", o->unit, "Unit of the cloud, for the scale bar")->capture_default_str();
-  sub->add_option("--scale", o->scale, "Drawing millimetres per cloud unit")->check(CLI::PositiveNumber)->capture_default_str();
+  sub->add_option("--scale", o->scale,
+                  "Drawing millimetres per cloud unit; 0 or absent: 1 for an object 20-400 mm long in mm, else the "
+                  "1-2-5 scale that prints it 100-250 mm long")
+      ->check(CLI::NonNegativeNumber);
   o->estimate.add_to(*sub, "--smooth-sigma");
   o->input.add_to(*sub);
   return {sub, [o, &global] { return run_features(*o, global); }};

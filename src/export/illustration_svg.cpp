@@ -103,6 +103,17 @@ void validate(const IllustrationOptions& o, const char* f) {
   check(o.max_raster_points >= 1, f, "max_raster_points", static_cast<double>(o.max_raster_points), "must be at least 1");
 }
 
+double automatic_scale(double length, const std::string& unit) {
+  check(std::isfinite(length) && length > 0, "automatic_scale", "length", length, "must be positive and finite");
+  if (unit == "mm" && length >= 20 && length <= 400) return 1;
+  // The largest 1-2-5 value with length x scale <= 250 mm (then at least 100 mm).
+  const double target = 250 / length;
+  const double decade = std::pow(10.0, std::floor(std::log10(target)));
+  for (double step : {5.0, 2.0, 1.0})
+    if (step * decade <= target * (1 + 1e-12)) return step * decade;
+  return decade;
+}
+
 double scale_bar_length(double length) {
   check(std::isfinite(length) && length > 0, "scale_bar_length", "length", length, "must be positive and finite");
   const double target = 0.3 * length;

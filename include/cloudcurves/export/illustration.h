@@ -111,6 +111,12 @@ inline std::string illustration_svg(const Cloud& cloud, const std::vector<Featur
   return draw_illustration(cloud, lines, options).svg;
 }
 
+// Drawing millimetres per cloud unit for an object `length` cloud units long: 1 (full size, as
+// lithic illustrations are drawn) when `unit` is "mm" and the object is 20 to 400 mm long; else
+// the 1, 2 or 5 x 10^k that prints it between 100 and 250 mm long (a CAD part in metres, a
+// figurine scanned in unit coordinates). Throws Error for a length that is not positive.
+double automatic_scale(double length, const std::string& unit);
+
 // The scale bar's length for an object `length` long: the value 1, 2 or 5 x 10^k nearest (in
 // ratio) to 0.3 x length. Throws Error for a length that is not positive and finite.
 double scale_bar_length(double length);
