@@ -37,6 +37,11 @@ struct Candidates {
   std::vector<float> strength;  // |kappa|
   std::vector<Vec3f> direction;
   std::vector<float> reach;
+  // Each candidate's candidates within max(linkage, r_p) (eq. 5), found once for every pass:
+  // near[offsets[j] .. offsets[j + 1]) with their squared distances.
+  std::vector<std::uint64_t> offsets;
+  std::vector<std::uint32_t> near;
+  std::vector<float> near_dist2;
 };
 
 Candidates make_candidates(const FeatureInput& input, const std::vector<std::uint32_t>& points) {
@@ -53,6 +58,42 @@ Candidates make_candidates(const FeatureInput& input, const std::vector<std::uin
   }
   if (!points.empty()) c.tree = std::make_unique<KdTree>(c.cloud);
   return c;
+}
+
+void find_near(Candidates& c, double slice, double link) {
+  const std::size_t n = c.cloud.size();
+  c.offsets.assign(n + 1, 0);
+  if (n == 0) return;
+  // Per block of points, then concatenated in block order: deterministic for any thread count.
+  constexpr std::size_t kBlock = 4096;
+  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  std::vector<std::vector<std::uint32_t>> block_near(blocks);
+  std::vector<std::vector<float>> block_dist2(blocks);
+  std::vector<std::uint32_t> count(n, 0);
+#pragma omp parallel
+  {
+    std::vector<Neighbour> found;
+#pragma omp for schedule(dynamic, 1)
+    for (std::int64_t b = 0; b < static_cast<std::int64_t>(blocks); ++b) {
+      const std::size_t end = std::min(n, (static_cast<std::size_t>(b) + 1) * kBlock);
+      for (std::size_t j = static_cast<std::size_t>(b) * kBlock; j < end; ++j) {
+        c.tree->radius(c.cloud.points[j], static_cast<float>(std::max(link, c.reach[j] + slice)), found);
+        for (const auto& f : found) {
+          if (f.index == j) continue;
+          block_near[b].push_back(f.index);
+          block_dist2[b].push_back(f.dist2);
+          ++count[j];
+        }
+      }
+    }
+  }
+  for (std::size_t j = 0; j < n; ++j) c.offsets[j + 1] = c.offsets[j] + count[j];
+  c.near.reserve(c.offsets[n]);
+  c.near_dist2.reserve(c.offsets[n]);
+  for (std::size_t b = 0; b < blocks; ++b) {
+    c.near.insert(c.near.end(), block_near[b].begin(), block_near[b].end());
+    c.near_dist2.insert(c.near_dist2.end(), block_dist2[b].begin(), block_dist2[b].end());
+  }
 }
 
 FeatureGraph grow_pass(const Candidates& c, const std::vector<std::uint32_t>& points, const Vec3d& axis,
@@ -72,30 +113,28 @@ FeatureGraph grow_pass(const Candidates& c, const std::vector<std::uint32_t>& po
   std::vector<std::int64_t> slab(n);
   for (std::size_t j = 0; j < n; ++j) slab[j] = static_cast<std::int64_t>(std::floor((coord[j] - lo) / d));
 
-  // Clusters (single linkage within a slab) and successors, in parallel.
+  // Clusters (single linkage within a slab) and successors, in parallel, from the lists of
+  // candidates near each one.
   std::vector<std::vector<std::uint32_t>> linked(n);
   std::vector<std::uint32_t> next(n, kNone);
   const auto count = static_cast<std::int64_t>(n);
-#pragma omp parallel
-  {
-    std::vector<Neighbour> found;
-#pragma omp for schedule(dynamic, 256)
-    for (std::int64_t j = 0; j < count; ++j) {
-      const Vec3f& p = c.cloud.points[j];
-      c.tree->radius(p, static_cast<float>(link), found);
-      for (const auto& f : found)
-        if (f.index != j && slab[f.index] == slab[j]) linked[j].push_back(f.index);
-      c.tree->radius(p, static_cast<float>(c.reach[j] + d), found);
-      std::uint32_t best = kNone;
-      for (const auto& f : found) {
-        if (slab[f.index] != slab[j] + 1) continue;
-        if (best == kNone || c.strength[f.index] > c.strength[best] ||
-            (c.strength[f.index] == c.strength[best] && f.index < best))
-          best = f.index;
+  const float link2 = static_cast<float>(link * link);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::int64_t j = 0; j < count; ++j) {
+    const float reach2 = static_cast<float>((c.reach[j] + d) * (c.reach[j] + d));
+    std::uint32_t best = kNone;
+    for (std::uint64_t k = c.offsets[j]; k < c.offsets[j + 1]; ++k) {
+      const std::uint32_t f = c.near[k];
+      const float d2 = c.near_dist2[k];
+      if (slab[f] == slab[j]) {
+        if (d2 <= link2) linked[j].push_back(f);
+      } else if (slab[f] == slab[j] + 1 && d2 <= reach2) {
+        if (best == kNone || c.strength[f] > c.strength[best] || (c.strength[f] == c.strength[best] && f < best))
+          best = f;
       }
-      // p' is the strongest candidate; the segment needs its line to run along the axis.
-      if (best != kNone && std::abs(c.direction[best].dot(a)) >= cos_max) next[j] = best;
     }
+    // p' is the strongest candidate; the segment needs its line to run along the axis.
+    if (best != kNone && std::abs(c.direction[best].dot(a)) >= cos_max) next[j] = best;
   }
   std::vector<std::uint32_t> parent(n);
   std::iota(parent.begin(), parent.end(), 0u);
@@ -159,7 +198,8 @@ FeatureGraph grow_along_axis(const FeatureInput& input, const std::vector<std::u
   validate(options, "grow_along_axis");
   if (!axis.allFinite() || std::abs(axis.norm() - 1) > 1e-9)
     throw Error("grow_along_axis: the axis must be a unit vector");
-  const Candidates c = make_candidates(input, points);
+  Candidates c = make_candidates(input, points);
+  find_near(c, options.slice, options.cluster_distance > 0 ? options.cluster_distance : options.slice);
   return grow_pass(c, points, axis, options);
 }
 
@@ -176,7 +216,8 @@ FeatureGraph grow_lines(const FeatureInput& input, const std::vector<std::uint32
     directions.push_back(a);
     directions.push_back(-a);
   }
-  const Candidates c = make_candidates(input, points);
+  Candidates c = make_candidates(input, points);
+  find_near(c, options.slice, options.cluster_distance > 0 ? options.cluster_distance : options.slice);
   std::vector<FeatureGraph> passes(directions.size());
   // Each pass is itself parallel; passes run one after another so that nested parallelism stays
   // off and every pass is deterministic.
