@@ -18,6 +18,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <algorithm>
 #include <condition_variable>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -688,6 +690,15 @@ TEST(ServeFeatures, TheLibraryBackendFindsTheEdgesOfABox) {
       EXPECT_TRUE(at_faces >= 2 || to_corner < 3) << p.dump();
     }
   }
+  // The points can be coloured by the estimate's curvature: one float per point, positive along
+  // the (convex) edges.
+  auto field = c.Get("/api/field?name=curvature");
+  ASSERT_TRUE(field);
+  ASSERT_EQ(field->status, 200);
+  ASSERT_EQ(field->body.size(), 4u * 20000);
+  std::vector<float> kappa(20000);
+  std::memcpy(kappa.data(), field->body.data(), field->body.size());
+  EXPECT_GT(*std::max_element(kappa.begin(), kappa.end()), first["automatic_sigma"].get<double>());
   const json second = run(R"({"axes": ["x", "y", "z"], "sigma_factor": 2})");
   ASSERT_EQ(second["state"], "done");
   EXPECT_NEAR(second["sigma"].get<double>(), 2 * first["automatic_sigma"].get<double>(), 1e-9);
@@ -696,4 +707,9 @@ TEST(ServeFeatures, TheLibraryBackendFindsTheEdgesOfABox) {
   ASSERT_TRUE(bad);
   EXPECT_EQ(bad->status, 400);
   server.stop();
+}
+
+TEST_F(Serve, CurvatureColoursWaitForTheFirstFeatureJob) {
+  start();
+  expect_error(client().Get("/api/field?name=curvature"), 404, "", "run feature extraction first");
 }

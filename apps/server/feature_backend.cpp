@@ -6,6 +6,7 @@
 #include <cloudcurves/estimate/curvature.h>
 #include <cloudcurves/features/feature_lines.h>
 
+#include <mutex>
 #include <optional>
 
 #include "feature_jobs.h"
@@ -35,6 +36,10 @@ class LibraryFeatureBackend : public FeatureBackend {
         report(progress, stage, 0.8 * f);
       });
       key_ = key;
+      auto kappa = std::make_shared<std::vector<float>>(cloud_.size());
+      for (std::size_t i = 0; i < cloud_.size(); ++i) (*kappa)[i] = feature_curvature(field_->k1[i], field_->k2[i]);
+      std::lock_guard<std::mutex> lock(kappa_mutex_);
+      kappa_ = std::move(kappa);
     }
     FeatureResult result;
     if (cancelled) return result;
@@ -69,6 +74,11 @@ class LibraryFeatureBackend : public FeatureBackend {
     return result;
   }
 
+  std::shared_ptr<const std::vector<float>> curvature() const override {
+    std::lock_guard<std::mutex> lock(kappa_mutex_);
+    return kappa_;
+  }
+
  private:
   struct Key {
     int neighbours = 0;
@@ -81,6 +91,8 @@ class LibraryFeatureBackend : public FeatureBackend {
   double spacing_ = 0;
   Key key_;
   std::optional<CurvatureField> field_;
+  mutable std::mutex kappa_mutex_;
+  std::shared_ptr<const std::vector<float>> kappa_;
 };
 
 }  // namespace

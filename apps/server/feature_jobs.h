@@ -57,6 +57,10 @@ class FeatureBackend {
   virtual ~FeatureBackend() = default;
   virtual FeatureResult extract(const FeatureParams& params, const ProgressFn& progress,
                                 const std::atomic<bool>& cancelled) = 0;
+  // The signed feature curvature (SPEC B.5's kappa) per cloud point from the last estimate, for
+  // colouring the points; null before the first job. Called from request threads while a job may
+  // run: implementations hand out an immutable snapshot.
+  virtual std::shared_ptr<const std::vector<float>> curvature() const { return nullptr; }
 };
 
 // Builds a backend for a loaded cloud (local frame; world = cloud.origin + point) and its tree,
@@ -97,6 +101,8 @@ class FeatureJobs {
   // The most recent job that finished with a result, or false.
   bool latest_done(JobSnapshot& out) const;
   bool cancel(std::uint64_t id);
+  // The backend's curvature snapshot (see FeatureBackend::curvature).
+  std::shared_ptr<const std::vector<float>> curvature() const { return backend_->curvature(); }
 
  private:
   struct Job;

@@ -350,11 +350,20 @@ struct Server::Impl {
     s.Get("/api/field", guard([this](const httplib::Request& req, httplib::Response& res) {
       const std::string field_name = req.get_param_value("name");
       const ScalarField* f = cloud.field(field_name);
-      if (f == nullptr) throw HttpError(404, "no field \"" + field_name + "\"");
+      // "curvature": the feature curvature of the last feature extraction, unless the cloud has a
+      // field of that name.
+      std::shared_ptr<const std::vector<float>> kappa;
+      if (f == nullptr && field_name == "curvature" && features) {
+        kappa = features->curvature();
+        if (!kappa) throw HttpError(404, "no curvature yet: run feature extraction first");
+      } else if (f == nullptr) {
+        throw HttpError(404, "no field \"" + field_name + "\"");
+      }
+      const std::vector<float>& values = f ? f->values : *kappa;
       const auto idx = decimate(cloud.size(), size_param(req, "max", cloud.size(), 1u << 30));
       std::string bytes(idx.size() * 4, '\0');
       float* out = reinterpret_cast<float*>(bytes.data());
-      for (std::size_t j = 0; j < idx.size(); ++j) out[j] = f->values[idx[j]];
+      for (std::size_t j = 0; j < idx.size(); ++j) out[j] = values[idx[j]];
       res.set_content(bytes, "application/octet-stream");
     }));
 

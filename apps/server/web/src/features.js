@@ -13,7 +13,7 @@ function showSigma() {
   $('sigma-value').textContent = `auto ×${sigmaFactor().toFixed(2)}${used}`;
 }
 
-export async function initFeatures({ viewer, status, reportError }) {
+export async function initFeatures({ viewer, status, reportError, onLines = () => {} }) {
   const fieldset = $('features-controls');
   try {
     const info = await api('GET', '/api/features');
@@ -78,6 +78,7 @@ export async function initFeatures({ viewer, status, reportError }) {
         showSigma();
         viewer.setFeatureLines($('features-show').checked ? s.lines : null);
         lastLines = s.lines;
+        onLines();
         return;
       }
       if (s.state !== 'running') {

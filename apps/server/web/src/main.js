@@ -406,6 +406,11 @@ function installControls() {
   });
 }
 
+// Called when a feature job finishes: the curvature colouring shows the new estimate.
+export function featuresUpdated() {
+  if ($('colour-by').value === 'field:curvature') colourBy('field:curvature');
+}
+
 async function colourBy(what) {
   try {
     if (what === 'height') viewer.colourByHeight(2);
@@ -518,6 +523,8 @@ async function main() {
   const sel = $('colour-by');
   if (info.colours) sel.add(new Option('scan colours', 'rgb'));
   for (const f of info.fields) sel.add(new Option(f, `field:${f}`));
+  if (info.features && info.features.available && !info.fields.includes('curvature'))
+    sel.add(new Option('curvature (after feature lines)', 'field:curvature'));
   status('', false);
 
   installPointer($('canvas'));
@@ -525,7 +532,7 @@ async function main() {
   installControls();
   await restoreCurves();
   renderList();
-  await initFeatures({ viewer, status, reportError });
+  await initFeatures({ viewer, status, reportError, onLines: featuresUpdated });
 
   window.cloudcurves.ready = true;
   document.body.dataset.ready = 'true';

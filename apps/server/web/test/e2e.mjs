@@ -345,5 +345,16 @@ test('the feature panel: lines when the build has Part B, a clear notice otherwi
   assert.ok(job.lines.length > 0, 'the job has no lines');
   assert.ok(Math.abs(job.sigma - 0.25 * job.automatic_sigma) < 1e-9 * job.sigma, 'sigma is not a quarter of the automatic one');
   assert.match(await page.locator('#sigma-value').textContent(), /×0\.25 = /);
+  // Colour the points by the estimate's curvature.
+  const before = await page.evaluate(() => Array.from(window.cloudcurves.viewer.points.geometry.attributes.color.array.slice(0, 300)));
+  await page.locator('#colour-by').selectOption('field:curvature');
+  await page.waitForFunction((b) => {
+    const now = window.cloudcurves.viewer.points.geometry.attributes.color.array;
+    for (let i = 0; i < b.length; ++i) if (now[i] !== b[i]) return true;
+    return false;
+  }, before, { timeout: 30000 });
+  const field = await fetch(url + 'api/field?name=curvature&max=1000');
+  assert.equal(field.status, 200);
+  assert.equal((await field.arrayBuffer()).byteLength, 4000);
   await shot('07-features.png');
 });
