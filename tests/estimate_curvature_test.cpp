@@ -320,20 +320,28 @@ TEST(Curvature, CollinearAndCoincidentCloudsAreDegenerateNotErrors) {
 }
 
 TEST(Curvature, TooFewKeptNeighboursIsAStatus) {
-  // Two parallel lines 1 apart, points 0.01 apart along them: each point's 30 nearest lie on its
-  // own line but the other line gives PCA a plane; the angle criterion keeps only the two
-  // directions along the line.
-  Cloud strip;
-  for (int i = 0; i < 300; ++i) {
-    strip.points.emplace_back(0.01f * i, 0, 0);
-    strip.points.emplace_back(0.01f * i, 1, 0);
-  }
-  const Indexed s(std::move(strip));
+  // A square grid, M = 4, alpha = 100 degrees: an interior point's 4 nearest lie at 90 degree
+  // steps, so after the first only the opposite one is 100 degrees from it: 2 kept, fewer than the
+  // fit's 3.
+  Cloud grid;
+  for (int i = 0; i < 20; ++i)
+    for (int j = 0; j < 20; ++j) grid.points.emplace_back(static_cast<float>(i), static_cast<float>(j), 0.f);
+  const Indexed g(std::move(grid));
   CurvatureOptions o;
-  o.neighbours = 3;
-  const CurvatureField f = estimate_curvature(s.cloud, *s.tree, o);
-  EXPECT_EQ(f.count(PointStatus::ok), 0u);
-  EXPECT_GT(f.count(PointStatus::too_few_neighbours) + f.count(PointStatus::degenerate_normal), 0u);
+  o.neighbours = 4;
+  o.select_angle_deg = 100;
+  const CurvatureField f = estimate_curvature(g.cloud, *g.tree, o);
+  int interior = 0;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    const Vec3f& p = g.cloud.points[i];
+    if (p.x() < 1 || p.y() < 1 || p.x() > 18 || p.y() > 18) continue;
+    ++interior;
+    EXPECT_EQ(f.kept.count(i), 2u);
+    EXPECT_EQ(f.status[i], PointStatus::too_few_neighbours);
+    EXPECT_TRUE(std::isnan(f.k1[i]));
+    EXPECT_FALSE(std::isnan(f.normals[i].z()));  // the normal itself is fine
+  }
+  EXPECT_EQ(interior, 18 * 18);
 }
 
 TEST(Curvature, BadInputThrowsNamingTheArgument) {
