@@ -165,15 +165,14 @@ std::size_t AngleSelector::select(const Vec3f* P, std::size_t i, const Vec3f& w,
   return count;
 }
 
-KeptBuilder::KeptBuilder(std::size_t n) : n_(n), chunks_(chunk_count(n)) {
+KeptBuilder::KeptBuilder(std::size_t n, std::size_t cap) : n_(n), cap_(cap) {
   assign_large(out_.offsets, n + 1, std::uint64_t{0});
   assign_large(out_.spacing, n, 0.f);
+  assign_large(slab_, n * cap, 0u);
 }
 
-void KeptBuilder::add(std::size_t chunk, std::size_t i, const std::uint32_t* kept, std::size_t count, float spacing) {
-  std::vector<std::uint32_t>& buffer = chunks_[chunk];
-  if (buffer.capacity() == 0) buffer.reserve(kChunk * 8);
-  buffer.insert(buffer.end(), kept, kept + count);
+void KeptBuilder::add(std::size_t i, const std::uint32_t* kept, std::size_t count, float spacing) {
+  std::copy(kept, kept + count, slab_.begin() + static_cast<std::ptrdiff_t>(i * cap_));
   out_.offsets[i + 1] = count;
   out_.spacing[i] = spacing;
 }
@@ -181,13 +180,14 @@ void KeptBuilder::add(std::size_t chunk, std::size_t i, const std::uint32_t* kep
 KeptNeighbours KeptBuilder::finish() {
   for (std::size_t i = 0; i < n_; ++i) out_.offsets[i + 1] += out_.offsets[i];
   assign_large(out_.indices, static_cast<std::size_t>(out_.offsets[n_]), 0u);
-  const std::size_t chunks = chunks_.size();
-#pragma omp parallel for schedule(static) if (chunks > 1)
-  for (std::size_t c = 0; c < chunks; ++c) {
-    std::copy(chunks_[c].begin(), chunks_[c].end(),
-              out_.indices.begin() + static_cast<std::ptrdiff_t>(out_.offsets[c * kChunk]));
-    std::vector<std::uint32_t>().swap(chunks_[c]);
+  const std::size_t n = n_;
+#pragma omp parallel for schedule(static) if (n > kChunk)
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto from = slab_.begin() + static_cast<std::ptrdiff_t>(i * cap_);
+    std::copy(from, from + static_cast<std::ptrdiff_t>(out_.offsets[i + 1] - out_.offsets[i]),
+              out_.indices.begin() + static_cast<std::ptrdiff_t>(out_.offsets[i]));
   }
+  std::vector<std::uint32_t>().swap(slab_);
   return std::move(out_);
 }
 

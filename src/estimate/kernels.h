@@ -46,19 +46,20 @@ class AngleSelector {
   std::vector<std::uint32_t> idx_, order_;
 };
 
-// Collects kept rows chunk by chunk in parallel (chunks of kChunk points, see parallel_chunks.h)
-// and assembles the CSR arrays at the end.
+// Collects the kept rows of all points in parallel, each point into its own slot of `cap`
+// entries of one slab (advised for huge pages: per-chunk vectors faulted in 4 KiB pages cost a
+// third of the selection's time on a cold run), and packs them into the CSR arrays at the end.
 class KeptBuilder {
  public:
-  explicit KeptBuilder(std::size_t n);
-  // From the thread that owns chunk c (points in increasing order).
-  void add(std::size_t chunk, std::size_t i, const std::uint32_t* kept, std::size_t count, float spacing);
+  KeptBuilder(std::size_t n, std::size_t cap);
+  // Point i keeps kept[0..count), count <= cap; any thread, each i once.
+  void add(std::size_t i, const std::uint32_t* kept, std::size_t count, float spacing);
   KeptNeighbours finish();
 
  private:
-  std::size_t n_;
+  std::size_t n_, cap_;
   KeptNeighbours out_;
-  std::vector<std::vector<std::uint32_t>> chunks_;
+  std::vector<std::uint32_t> slab_;
 };
 
 }  // namespace cloudcurves::estimate_detail

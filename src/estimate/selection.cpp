@@ -19,13 +19,14 @@ KeptNeighbours select_neighbours(const std::vector<Vec3f>& points, const std::ve
   if (normals.size() != n || neighbours.size() != n)
     throw Error("select_neighbours: " + std::to_string(n) + " points, " + std::to_string(normals.size()) +
                 " normals and " + std::to_string(neighbours.size()) + " neighbour rows");
-  estimate_detail::KeptBuilder builder(n);
-  estimate_detail::for_chunks(n, progress, "selection", [&](std::size_t c, std::size_t begin, std::size_t end) {
+  const std::size_t cap = estimate_detail::AngleSelector(neighbours.k, angle_deg).cap();
+  estimate_detail::KeptBuilder builder(n, cap);
+  estimate_detail::for_chunks(n, progress, "selection", [&](std::size_t, std::size_t begin, std::size_t end) {
     estimate_detail::AngleSelector selector(neighbours.k, angle_deg);
     for (std::size_t i = begin; i < end; ++i) {
       float far2 = 0;
       const std::size_t count = selector.select(points.data(), i, normals[i], neighbours.row(i), far2);
-      builder.add(c, i, selector.kept(), count, std::sqrt(far2));
+      builder.add(i, selector.kept(), count, std::sqrt(far2));
     }
   });
   return builder.finish();
