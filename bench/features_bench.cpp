@@ -57,7 +57,7 @@ void run(const std::string& input, const std::string& out) {
   Cloud& cloud = r.cloud;
   const double read = since(t0);
   const KdTree tree = index_cloud(cloud);
-  const double spacing = mean_spacing(tree);
+  const double spacing = mean_distinct_spacing(tree);
   const double index = since(t0);
   const CurvatureField field = estimate_curvature(cloud, tree);
   since(t0);

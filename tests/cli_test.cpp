@@ -340,3 +340,30 @@ TEST_F(Cli, FeaturesOnAPlaneGiveEmptyValidFiles) {
   EXPECT_TRUE(json["lines"].empty());
   EXPECT_TRUE(fs::exists(path("out") + "/illustration.svg"));
 }
+
+TEST_F(Cli, FeaturesOnDegenerateCloudsGiveMessagesOrEmptyResults) {
+  // Points on a line: no surface, so no curvature anywhere: a warning and empty, valid files.
+  std::string line, dups;
+  for (int i = 0; i < 500; ++i) line += std::to_string(0.1 * i) + " " + std::to_string(0.2 * i) + " " + std::to_string(0.3 * i) + "\n";
+  write_text("line.xyz", line);
+  CliRun r = run_cli("features " + path("line.xyz") + " -o " + path("line"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("no point has a curvature estimate"), std::string::npos) << r.out;
+  std::ifstream in(path("line") + "/lines.json");
+  EXPECT_TRUE(nlohmann::json::parse(in)["lines"].empty());
+  // Every point three times (a merged scan): the spacing ignores the copies, the plane gives no lines.
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 30; ++j)
+      for (int i = 0; i < 30; ++i) dups += std::to_string(0.5 * i) + " " + std::to_string(0.5 * j) + " 0\n";
+  write_text("dups.xyz", dups);
+  r = run_cli("features " + path("dups.xyz") + " -o " + path("dups"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  // All points at one place: no spacing at all, a clear error.
+  write_text("same.xyz", std::string(40, ' ') + "\n" + [] {
+    std::string t;
+    for (int i = 0; i < 40; ++i) t += "1 2 3\n";
+    return t;
+  }());
+  r = run_cli("features " + path("same.xyz") + " -o " + path("same"));
+  EXPECT_EQ(r.code, 2) << r.out;
+}

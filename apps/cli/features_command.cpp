@@ -76,7 +76,7 @@ int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
   o.estimate.apply_cloud(estimate, cloud, o.cloud);
   auto t0 = std::chrono::steady_clock::now();
   const KdTree tree = index_cloud(cloud);
-  const double spacing = mean_spacing(tree);
+  const double spacing = mean_distinct_spacing(tree);
   const double index_seconds = seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
   const CurvatureField field = estimate_curvature(cloud, tree, estimate, bar.callback());
@@ -113,6 +113,8 @@ int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
     write_illustration((std::filesystem::path(o.out) / "illustration.svg").string(), cloud, result.lines, drawing);
   }
   const double write_seconds = seconds_since(t0);
+  if (result.report.estimated_points == 0)
+    warn(global, o.cloud + ": no point has a curvature estimate (are the points on a line, or too few?): no lines");
   if (!global.quiet) {
     std::size_t ridges = 0, sharp = 0;
     for (const auto& l : result.lines) {

@@ -31,7 +31,7 @@ class LibraryFeatureBackend : public FeatureBackend {
     const Key key{p.neighbours, p.angle_deg, p.smoothing_iterations};
     if (!field_ || !(key_ == key)) {
       field_.reset();
-      if (spacing_ == 0) spacing_ = mean_spacing(tree_);
+      if (spacing_ == 0) spacing_ = mean_distinct_spacing(tree_);
       field_ = estimate_curvature(cloud_, tree_, estimate, [&](std::string_view stage, double f) {
         report(progress, stage, 0.8 * f);
       });

@@ -48,6 +48,7 @@ std::string feature_lines_json(const Cloud& cloud, const FeatureLines& lines, co
                     {"sharp_threshold", r.sharp},
                     {"spacing", r.spacing},
                     {"slice", r.slice},
+                    {"estimated_points", r.estimated_points},
                     {"ridge_points", r.ridge_points},
                     {"valley_points", r.valley_points},
                     {"junctions", r.junctions},

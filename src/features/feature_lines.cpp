@@ -226,6 +226,13 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
   FeatureLineReport& rep = out.report;
   rep.spacing = spacing;
   rep.slice = o.slice_spacings * spacing;
+  for (std::size_t i = 0; i < input.size; ++i)
+    rep.estimated_points += std::isfinite(feature_curvature(input.k1[i], input.k2[i]));
+  if (rep.estimated_points == 0) {
+    rep.automatic_sigma = !(o.sigma > 0);
+    rep.sigma = o.sigma;
+    return out;  // nothing has a curvature (a line of points, a degenerate cloud): no lines
+  }
   if (o.sigma > 0) {
     rep.sigma = o.sigma;
   } else {

@@ -201,4 +201,35 @@ double mean_spacing(const KdTree& tree, std::size_t max_samples) {
   return sum / static_cast<double>(samples);
 }
 
+double mean_distinct_spacing(const KdTree& tree, std::size_t max_samples) {
+  const std::size_t n = tree.size();
+  if (n < 2) throw Error("mean_distinct_spacing: needs at least 2 points, the cloud has " + std::to_string(n));
+  if (max_samples == 0) throw Error("mean_distinct_spacing: max_samples=0");
+  const std::size_t samples = std::min(n, max_samples);
+  const auto& points = tree.cloud().points;
+  std::vector<double> nearest(samples, -1);
+#pragma omp parallel for schedule(static)
+  for (std::size_t s = 0; s < samples; ++s) {
+    const std::size_t i = samples == n ? s : (s * n) / samples;
+    // The nearest point at a positive distance among the 16 nearest (more copies than that of one
+    // point are not counted: the sample is then dropped).
+    std::uint32_t idx[16];
+    float d2[16];
+    const std::size_t found = tree.knn(points[i], 16, idx, d2);
+    for (std::size_t k = 0; k < found; ++k)
+      if (d2[k] > 0) {
+        nearest[s] = std::sqrt(static_cast<double>(d2[k]));
+        break;
+      }
+  }
+  double sum = 0;
+  std::size_t counted = 0;
+  for (double d : nearest)
+    if (d >= 0) {
+      sum += d;
+      ++counted;
+    }
+  return counted == 0 ? 0.0 : sum / static_cast<double>(counted);
+}
+
 }  // namespace cloudcurves

@@ -58,6 +58,7 @@ struct FeatureLineReport {
   double sigma = 0, sharp = 0, spacing = 0, slice = 0;
   bool automatic_sigma = false;
   SigmaChoice sigma_choice;            // when automatic
+  std::size_t estimated_points = 0;    // points with a curvature estimate (0: collinear or degenerate)
   std::size_t ridge_points = 0, valley_points = 0;
   std::size_t closed_ends = 0, open_ends = 0;  // SPEC B.7.1 results
   std::size_t junctions = 0, continued_junctions = 0;

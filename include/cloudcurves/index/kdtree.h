@@ -84,5 +84,9 @@ NeighbourTable knn_all(const KdTree& tree, const KnnAllOptions& options = {}, co
 // up to `max_samples`, else over an evenly strided subset of that many (deterministic).
 // Duplicate points count with distance 0. Throws Error for fewer than 2 points.
 double mean_spacing(const KdTree& tree, std::size_t max_samples = 200000);
+// The same with duplicates skipped: the mean distance to the nearest point at a positive distance
+// (0 when every point sits on others). Merged scans repeat points; lengths that scale with the
+// spacing (feature-line slices) need the sampling density, not the duplicates.
+double mean_distinct_spacing(const KdTree& tree, std::size_t max_samples = 200000);
 
 }  // namespace cloudcurves
