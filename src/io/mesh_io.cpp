@@ -6,6 +6,8 @@
 
 #include <charconv>
 #include <fstream>
+#include <iterator>
+#include <sstream>
 
 #include "text_reader.h"
 
@@ -132,26 +134,37 @@ void read_obj_faces(std::istream& in, FaceParser& parser) {
 
 }  // namespace
 
+TriangleMesh read_triangle_mesh(std::istream& in, CloudFormat format, const std::string& name) {
+  if (format != CloudFormat::off && format != CloudFormat::obj)
+    throw Error(name + ": meshes are read from OFF or OBJ files");
+  // Two passes (vertices by the cloud reader, then the faces): the bytes are kept for both.
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw Error(name + ": read error");
+  ReadOptions options;
+  options.strict = true;  // a dropped vertex would shift every face index after it
+  std::istringstream vertex_pass(bytes);
+  const ReadResult vertices = read_cloud(vertex_pass, format, name, options);
+  TriangleMesh mesh;
+  mesh.vertices.reserve(vertices.cloud.size());
+  for (std::size_t i = 0; i < vertices.cloud.size(); ++i) mesh.vertices.push_back(vertices.cloud.world(i));
+  std::istringstream face_pass(bytes);
+  FaceParser parser(name, mesh.vertices.size(), mesh);
+  if (format == CloudFormat::off) {
+    read_off_faces(face_pass, parser, mesh.vertices.size());
+  } else {
+    read_obj_faces(face_pass, parser);
+  }
+  if (mesh.triangles.empty()) throw Error(name + ": the file has no faces");
+  return mesh;
+}
+
 TriangleMesh read_triangle_mesh(const std::string& path) {
   const CloudFormat format = format_for_path(path);
   if (format != CloudFormat::off && format != CloudFormat::obj)
     throw Error(path + ": meshes are read from OFF or OBJ files");
-  ReadOptions options;
-  options.strict = true;  // a dropped vertex would shift every face index after it
-  const ReadResult vertices = read_cloud(path, options);
-  TriangleMesh mesh;
-  mesh.vertices.reserve(vertices.cloud.size());
-  for (std::size_t i = 0; i < vertices.cloud.size(); ++i) mesh.vertices.push_back(vertices.cloud.world(i));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open");
-  FaceParser parser(path, mesh.vertices.size(), mesh);
-  if (format == CloudFormat::off) {
-    read_off_faces(in, parser, mesh.vertices.size());
-  } else {
-    read_obj_faces(in, parser);
-  }
-  if (mesh.triangles.empty()) throw Error(path + ": the file has no faces");
-  return mesh;
+  return read_triangle_mesh(in, format, path);
 }
 
 }  // namespace cloudcurves
