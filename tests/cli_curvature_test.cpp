@@ -4,6 +4,8 @@
 #include <cloudcurves/io/cloud_io.h>
 #include <cloudcurves/sample/analytic.h>
 #include <gtest/gtest.h>
+
+#include "support/cli_run.h"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -20,23 +22,8 @@ using namespace cloudcurves;
 
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string out;  // stdout and stderr together
-};
-
-CliRun run_cli(const std::string& args) {
-  const std::string command = std::string(CLOUDCURVES_CLI) + " " + args + " 2>&1";
-  CliRun r;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buf{};
-  std::size_t got;
-  while ((got = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), got);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using cloudcurves::test::CliRun;
+using cloudcurves::test::run_cli;
 
 class CurvatureCli : public ::testing::Test {
  protected:
