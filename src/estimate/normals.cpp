@@ -170,4 +170,18 @@ std::vector<Vec3f> estimate_normals(const std::vector<Vec3f>& points, const Neig
   return normals;
 }
 
+LocalPlane fit_local_plane(const Vec3f* points, const std::uint32_t* indices, std::size_t count) {
+  LocalPlane plane;
+  if (count < 3) return plane;
+  for (std::size_t i = 0; i < count; ++i) plane.centroid += points[indices[i]].cast<double>();
+  plane.centroid /= static_cast<double>(count);
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < count; ++i) {
+    const Vec3d v = points[indices[i]].cast<double>() - plane.centroid;
+    covariance += v * v.transpose();
+  }
+  plane.fit = pca_normal(covariance);
+  return plane;
+}
+
 }  // namespace cloudcurves

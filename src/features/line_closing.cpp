@@ -1,9 +1,9 @@
 #include <cloudcurves/features/line_closing.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/estimate/normals.h>
 #include <cloudcurves/spline/fit.h>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -126,18 +126,8 @@ ClosingResult close_open_ends(FeatureGraph& graph, const FeatureInput& input, co
       const std::uint32_t index = near[0];
       if (visited.count(index)) break;  // stuck
       Vec3d pen = target;
-      if (k >= 3) {
-        Vec3d mean = Vec3d::Zero();
-        for (std::size_t j = 0; j < k; ++j) mean += input.positions[near[j]].cast<double>();
-        mean /= static_cast<double>(k);
-        Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-        for (std::size_t j = 0; j < k; ++j) {
-          const Vec3d v = input.positions[near[j]].cast<double>() - mean;
-          cov += v * v.transpose();
-        }
-        const Vec3d normal = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
-        pen = target - (target - mean).dot(normal) * normal;
-      }
+      const LocalPlane plane = fit_local_plane(input.positions, near, k);
+      if (!plane.fit.degenerate) pen = target - (target - plane.centroid).dot(plane.fit.normal) * plane.fit.normal;
       visited.insert(index);
       extension.push_back(index);
       extended += (input.positions[index] - input.positions[current]).cast<double>().norm();

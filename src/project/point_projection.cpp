@@ -3,8 +3,8 @@
 #include <cloudcurves/project/projection.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/estimate/normals.h>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -637,18 +637,10 @@ std::optional<double> march_to_cloud(const Vec3d& p, const Vec3d& n, const Proje
     std::uint32_t index[16];
     float dist2[16];
     const std::size_t k = context.tree().knn(x.cast<float>(), 16, index, dist2);
-    if (k < 3) return false;
-    const Cloud& cloud = context.cloud();
-    Vec3d mean = Vec3d::Zero();
-    for (std::size_t i = 0; i < k; ++i) mean += cloud.points[index[i]].cast<double>();
-    mean /= static_cast<double>(k);
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (std::size_t i = 0; i < k; ++i) {
-      const Vec3d v = cloud.points[index[i]].cast<double>() - mean;
-      cov += v * v.transpose();
-    }
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-    const Vec3d normal = eig.eigenvectors().col(0);
+    const LocalPlane plane = fit_local_plane(context.cloud().points.data(), index, k);
+    if (plane.fit.degenerate) return false;
+    const Vec3d& normal = plane.fit.normal;
+    const Vec3d& mean = plane.centroid;
     const double along = d.dot(normal);
     if (std::abs(along) < 0.1) return false;  // nearly parallel: a graze
     const Vec3d hit = x + ((mean - x).dot(normal) / along) * d;

@@ -28,6 +28,14 @@ struct PlaneFit {
 // eigenvalue at most 1e-10 of the largest, i.e. the set is less than 1e-5 as wide as it is long).
 PlaneFit pca_normal(const Eigen::Matrix3d& covariance);
 
+// The PCA plane of the `count` points points[indices[0..count)]: their centroid and pca_normal of
+// their covariance about it (degenerate for fewer than 3 points).
+struct LocalPlane {
+  Vec3d centroid = Vec3d::Zero();
+  PlaneFit fit;
+};
+LocalPlane fit_local_plane(const Vec3f* points, const std::uint32_t* indices, std::size_t count);
+
 enum class NormalMethod {
   pca,      // SPEC B.1 as written
   quadric,  // PCA, then the normal at p of the least-squares quadric
