@@ -13,6 +13,8 @@
 #include <cloudcurves/sample/bspline_patch.h>
 #include <cloudcurves/sample/random.h>
 
+#include "projection_support.h"
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -26,11 +28,6 @@ using namespace cloudcurves;
 
 namespace {
 
-double cpu_seconds() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 struct TestVertex {
   double u, v;        // where the axis meets the patch (before the tilt)
@@ -68,19 +65,7 @@ std::vector<Ray> random_rays(int count, std::uint64_t seed) {
   return rays;
 }
 
-Cloud patch_cloud(std::size_t n, double noise, std::uint64_t seed) {
-  sample::SampleOptions o;
-  o.points = n;
-  o.noise = noise;
-  o.seed = seed;
-  return sample::sample_bspline_patch(o);
-}
 
-ProjectionOptions options_for(ProjectionMethod m) {
-  ProjectionOptions o;
-  o.method = m;
-  return o;
-}
 
 double error_of(const ProjectionResult& r, const Ray& ray) {
   const auto hit = sample::paper_test_surface().intersect_line(ray.origin, ray.direction);
@@ -104,17 +89,17 @@ void vertex_rows(const std::string& label, const ProjectionContext& context, con
     const Ray ray = make_ray(vertices[i]);
     std::printf("| %s | %d ", label.c_str(), i);
     for (auto m : {ProjectionMethod::paper, ProjectionMethod::robust}) {
-      const ProjectionOptions o = options_for(m);
+      const ProjectionOptions o = bench::method_options(m);
       project_point_reference(context, ray, o);  // warm the caches, as for the fast path below
-      double t0 = cpu_seconds();
+      double t0 = bench::cpu_seconds();
       const ProjectionResult ref = project_point_reference(context, ray, o);
-      const double ref_ms = 1e3 * (cpu_seconds() - t0);
+      const double ref_ms = 1e3 * (bench::cpu_seconds() - t0);
       // The fast path is too quick for one call to time: repeat it.
       const int repeats = 200;
       ProjectionResult fast;
-      t0 = cpu_seconds();
+      t0 = bench::cpu_seconds();
       for (int k = 0; k < repeats; ++k) fast = project_point(context, ray, o);
-      const double fast_ms = 1e3 * (cpu_seconds() - t0) / repeats;
+      const double fast_ms = 1e3 * (bench::cpu_seconds() - t0) / repeats;
       const double diff = (fast.point - ref.point).norm();
       std::printf("| %d | %.3g%s | %zu | %.2f | %.4f%s ", fast.iterations, error_of(fast, ray), short_status(fast.status),
                   fast.subcloud_size, ref_ms, fast_ms, diff > 1e-6 ? " (differs from reference)" : "");
@@ -129,13 +114,13 @@ struct Summary {
 };
 
 Summary summarise(const ProjectionContext& context, const std::vector<Ray>& rays, ProjectionMethod m) {
-  const ProjectionOptions o = options_for(m);
+  const ProjectionOptions o = bench::method_options(m);
   Summary s;
   std::vector<double> errors;
-  const double t0 = cpu_seconds();
+  const double t0 = bench::cpu_seconds();
   std::vector<ProjectionResult> results;
   for (const Ray& ray : rays) results.push_back(project_point(context, ray, o));
-  s.ms = 1e3 * (cpu_seconds() - t0) / static_cast<double>(rays.size());
+  s.ms = 1e3 * (bench::cpu_seconds() - t0) / static_cast<double>(rays.size());
   for (std::size_t i = 0; i < rays.size(); ++i) {
     s.iterations += results[i].iterations;
     s.subcloud += static_cast<double>(results[i].subcloud_size);
@@ -205,7 +190,7 @@ int main(int argc, char** argv) {
   std::printf("\n## Table 1: thin clouds, four vertices\n\n| N | i %s", kVertexHeader);
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (std::size_t n : sizes) {
-    const Cloud cloud = patch_cloud(n, 0, seed);
+    const Cloud cloud = bench::patch_cloud(n, 0, seed);
     const ProjectionContext context(cloud);
     vertex_rows(std::to_string(n), context, kTable1Vertices);
     std::fflush(stdout);
@@ -214,7 +199,7 @@ int main(int argc, char** argv) {
               kSummaryHeader);
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (std::size_t n : sizes) {
-    const Cloud cloud = patch_cloud(n, 0, seed);
+    const Cloud cloud = bench::patch_cloud(n, 0, seed);
     const ProjectionContext context(cloud);
     summary_row(std::to_string(n), context, random);
   }
@@ -223,7 +208,7 @@ int main(int argc, char** argv) {
   std::printf("| r mm | i %s", kVertexHeader);
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (double r : thickness) {
-    const Cloud cloud = patch_cloud(10000, r, seed);
+    const Cloud cloud = bench::patch_cloud(10000, r, seed);
     const ProjectionContext context(cloud);
     char label[16];
     std::snprintf(label, sizeof label, "%.1f", r);
@@ -233,7 +218,7 @@ int main(int argc, char** argv) {
   std::printf("\n## Table 2 setting, %d random vertices\n\n| r mm %s", rays, kSummaryHeader);
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (double r : thickness) {
-    const Cloud cloud = patch_cloud(10000, r, seed);
+    const Cloud cloud = bench::patch_cloud(10000, r, seed);
     const ProjectionContext context(cloud);
     char label[16];
     std::snprintf(label, sizeof label, "%.1f", r);

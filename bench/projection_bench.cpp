@@ -13,6 +13,8 @@
 #include <cloudcurves/sample/bspline_patch.h>
 #include <cloudcurves/sample/random.h>
 
+#include "projection_support.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -27,11 +29,6 @@ using namespace cloudcurves;
 
 namespace {
 
-double cpu_seconds() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 double wall_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -65,25 +62,13 @@ std::vector<Ray> curve_rays(int count) {
   return rays;
 }
 
-Cloud patch_cloud(std::size_t n, double noise, std::uint64_t seed = 7) {
-  sample::SampleOptions o;
-  o.points = n;
-  o.noise = noise;
-  o.seed = seed;
-  return sample::sample_bspline_patch(o);
-}
 
-ProjectionOptions method_options(ProjectionMethod m) {
-  ProjectionOptions o;
-  o.method = m;
-  return o;
-}
 
 template <class F>
 double cpu_per_call(const std::vector<Ray>& rays, F f) {
-  const double t0 = cpu_seconds();
+  const double t0 = bench::cpu_seconds();
   for (const Ray& r : rays) f(r);
-  return (cpu_seconds() - t0) / static_cast<double>(rays.size());
+  return (bench::cpu_seconds() - t0) / static_cast<double>(rays.size());
 }
 
 struct Accuracy {
@@ -130,11 +115,11 @@ void timing_table(const std::vector<std::size_t>& sizes, int rays) {
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   const std::vector<Ray> near = make_rays(rays, false, 1), far = make_rays(rays, true, 2), curve = curve_rays(rays);
   for (std::size_t n : sizes) {
-    const Cloud cloud = patch_cloud(n, 0);
+    const Cloud cloud = bench::patch_cloud(n, 0);
     const double w0 = wall_seconds();
     const ProjectionContext context(cloud);
     const double build = wall_seconds() - w0;
-    const ProjectionOptions paper = method_options(ProjectionMethod::paper), robust = method_options(ProjectionMethod::robust);
+    const ProjectionOptions paper = bench::method_options(ProjectionMethod::paper), robust = bench::method_options(ProjectionMethod::robust);
     // The reference is O(N) per iteration: fewer rays for big clouds.
     const std::vector<Ray> ref_rays(near.begin(), near.begin() + std::max<std::size_t>(3, std::min<std::size_t>(near.size(), 2000000 / n)));
     const double ref_paper = cpu_per_call(ref_rays, [&](const Ray& r) { project_point_reference(context, r, paper); });
@@ -162,7 +147,7 @@ void agreement_table(const std::vector<std::size_t>& sizes, int rays) {
   std::printf("|---|---|---|---|---|---|\n");
   for (std::size_t n : sizes) {
     for (double noise : {0.0, 2.0}) {
-      const Cloud cloud = patch_cloud(n, noise);
+      const Cloud cloud = bench::patch_cloud(n, noise);
       const ProjectionContext context(cloud);
       const double tol = 1e-6 * bounding_box(cloud).diagonal();
       std::vector<Ray> all = make_rays(rays, false, 3), far = make_rays(rays, true, 4);
@@ -170,7 +155,7 @@ void agreement_table(const std::vector<std::size_t>& sizes, int rays) {
       int differ[2] = {0, 0};
       double max_diff = 0;
       for (int m = 0; m < 2; ++m) {
-        const ProjectionOptions o = method_options(m == 0 ? ProjectionMethod::paper : ProjectionMethod::robust);
+        const ProjectionOptions o = bench::method_options(m == 0 ? ProjectionMethod::paper : ProjectionMethod::robust);
         for (const Ray& r : all) {
           const ProjectionResult f = project_point(context, r, o), g = project_point_reference(context, r, o);
           const bool both_miss = f.status == ProjectionStatus::miss && g.status == ProjectionStatus::miss;
@@ -199,11 +184,11 @@ void accuracy_tables(int rays, bool quick) {
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   const std::vector<Ray> near = make_rays(rays, false, 5);
   for (double noise : {0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.2, 4.0}) {
-    const Cloud cloud = patch_cloud(10000, noise);
+    const Cloud cloud = bench::patch_cloud(10000, noise);
     const ProjectionContext context(cloud);
     for (auto m : {ProjectionMethod::paper, ProjectionMethod::robust}) {
       const std::string label = std::to_string(noise).substr(0, 3) + " | " + to_string(m);
-      print_accuracy_row(label.c_str(), accuracy(context, near, method_options(m)));
+      print_accuracy_row(label.c_str(), accuracy(context, near, bench::method_options(m)));
     }
     std::fflush(stdout);
   }
@@ -213,11 +198,11 @@ void accuracy_tables(int rays, bool quick) {
   std::vector<std::size_t> sizes{10000, 30000, 100000, 300000};
   if (quick) sizes = {10000, 100000};
   for (std::size_t n : sizes) {
-    const Cloud cloud = patch_cloud(n, 0);
+    const Cloud cloud = bench::patch_cloud(n, 0);
     const ProjectionContext context(cloud);
     for (auto m : {ProjectionMethod::paper, ProjectionMethod::robust}) {
       const std::string label = std::to_string(n) + " | " + to_string(m);
-      print_accuracy_row(label.c_str(), accuracy(context, near, method_options(m)));
+      print_accuracy_row(label.c_str(), accuracy(context, near, bench::method_options(m)));
     }
     std::fflush(stdout);
   }
@@ -226,11 +211,11 @@ void accuracy_tables(int rays, bool quick) {
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   const std::vector<Ray> far = make_rays(rays, true, 6);
   for (double noise : {0.0, 2.0}) {
-    const Cloud cloud = patch_cloud(100000, noise);
+    const Cloud cloud = bench::patch_cloud(100000, noise);
     const ProjectionContext context(cloud);
     for (auto m : {ProjectionMethod::paper, ProjectionMethod::robust}) {
       const std::string label = std::to_string(noise).substr(0, 3) + " | " + to_string(m);
-      print_accuracy_row(label.c_str(), accuracy(context, far, method_options(m)));
+      print_accuracy_row(label.c_str(), accuracy(context, far, bench::method_options(m)));
     }
     std::fflush(stdout);
   }

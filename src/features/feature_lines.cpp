@@ -233,16 +233,15 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
     rep.sigma = o.sigma;
     return out;  // nothing has a curvature (a line of points, a degenerate cloud): no lines
   }
+  const double diagonal = bounding_box(tree.cloud()).diagonal();
   if (o.sigma > 0) {
     rep.sigma = o.sigma;
   } else {
-    const double diagonal = bounding_box(tree.cloud()).diagonal();
     rep.sigma_choice = automatic_sigma(input, diagonal > 0 ? diagonal : spacing, o.automatic);
     rep.sigma = rep.sigma_choice.sigma;
     rep.automatic_sigma = true;
   }
   rep.sharp = o.sharp > 0 ? o.sharp : 2 * rep.sigma;
-  const double diagonal = bounding_box(tree.cloud()).diagonal();
   const double min_line = std::max(o.min_line_spacings * spacing, o.min_line_fraction * diagonal);
   const double min_branch = std::max(o.min_branch_spacings * spacing, o.min_branch_fraction * diagonal);
   std::vector<Vec3f> positions(input.positions, input.positions + input.size);
