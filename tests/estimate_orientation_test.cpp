@@ -88,13 +88,18 @@ TEST(Orientation, StoneToolAgreesWithTheExactNormals) {
   // Sharp edges all round the outline, where the faces meet at 24-38 degrees.
   sample::SampleOptions o = sampled(40000, 1, 0, /*normals=*/true);
   const Unoriented u(sample::sample_stone_tool(sample::make_stone_tool(1), o));
-  std::vector<Vec3f> n = u.normals;
-  const OrientationReport r = orient_normals(u.points(), n, u.graph);
-  EXPECT_EQ(r.components, 1u);
-  const std::size_t bad = wrong(u, n, [&](std::size_t i) { return u.shape.cloud.normals[i]; });
   // Only points right on an edge, whose PCA normal is the mean of the two faces', may point
-  // more than 90 degrees from one face's exact normal.
-  EXPECT_LT(bad, u.points().size() / 500) << bad;
+  // more than 90 degrees from one face's exact normal; by rays (the default) or by the paper's
+  // propagation with one flip for the whole (one component).
+  for (OrientationMethod method : {OrientationMethod::visibility, OrientationMethod::outward}) {
+    std::vector<Vec3f> n = u.normals;
+    OrientationOptions options;
+    options.method = method;
+    const OrientationReport r = orient_normals(u.points(), n, u.graph, options);
+    if (method == OrientationMethod::outward) EXPECT_EQ(r.components, 1u);
+    const std::size_t bad = wrong(u, n, [&](std::size_t i) { return u.shape.cloud.normals[i]; });
+    EXPECT_LT(bad, u.points().size() / 500) << bad;
+  }
 }
 
 TEST(Orientation, OpenPatchesAreConsistent) {

@@ -1,10 +1,12 @@
 #pragma once
 // Consistent normal orientation (SPEC B.1): the sign of curvature tells ridges from valleys, so
 // every normal must point out of the object. Propagation over the neighbour graph in the order of
-// a minimum spanning tree (Hoppe et al. 1992), then one flip per connected component.
+// a minimum spanning tree (Hoppe et al. 1992), then one sign per region, decided by rays
+// (visibility, the default) or by the paper's rule of one flip per connected component.
 #include <cloudcurves/core/cloud.h>
 #include <cloudcurves/core/progress.h>
 #include <cloudcurves/estimate/selection.h>
+#include <cloudcurves/index/kdtree.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -14,6 +16,11 @@
 namespace cloudcurves {
 
 enum class OrientationMethod {
+  visibility,     // propagate within regions that no crease or thin sheet crosses; vote each region
+                  // in or out by rays cast along +n and -n (on a closed surface the outward ray
+                  // crosses the cloud an even number of times, the inward one an odd number);
+                  // orient the rest from the voted regions. Open scans, where no region can be
+                  // voted, fall back to outward.
   outward,        // propagate; then per component the sign that makes the flux
                   // sum_i n_i . (p_i - c) positive (c: the component's centroid)
   viewpoint,      // propagate; then per component the sign that most normals face `viewpoint` with
@@ -22,7 +29,7 @@ enum class OrientationMethod {
 };
 
 struct OrientationOptions {
-  OrientationMethod method = OrientationMethod::outward;
+  OrientationMethod method = OrientationMethod::visibility;
   Vec3d viewpoint = Vec3d::Zero();  // viewpoint method: the scanner position, local frame
 };
 
@@ -50,9 +57,19 @@ struct OrientationReport {
 // |flux| <= 0.1 sum_i |n_i . (p_i - c)| or |flux| <= 1e-3 sum_i |p_i - c|; viewpoint when the
 // vote is a tie. `reference` is used by input_normals only: one
 // normal per point (a non-finite or zero one leaves that point's sign as it is).
+// visibility: the same traversal, but no edge of cost above 0.26 (about 15 degrees) is taken, so
+// the components are regions bounded by creases and by the gaps of thin sheets; each region of at
+// least max(20, N / 20000) points is voted by 12 of its points, 5 ray pairs each (the normal and
+// four directions 25 degrees off it); a ray is on the surface within twice the median
+// nearest-neighbour distance of a point. Regions the vote cannot decide, and small ones, are then
+// reached from the voted ones by the uncapped traversal; components is then the number of regions
+// that hold points, ambiguous_components those left to the outward rule. `tree` holds the
+// obstacles for the rays: a tree over `points` or over the cloud they were smoothed from (same
+// size); without one, one is built.
 // Throws Error for arrays of different sizes, or input_normals without a reference.
 OrientationReport orient_normals(const std::vector<Vec3f>& points, std::vector<Vec3f>& normals,
                                  const KeptNeighbours& graph, const OrientationOptions& options = {},
-                                 const std::vector<Vec3f>* reference = nullptr, const ProgressFn& progress = {});
+                                 const std::vector<Vec3f>* reference = nullptr, const ProgressFn& progress = {},
+                                 const KdTree* tree = nullptr);
 
 }  // namespace cloudcurves
