@@ -86,8 +86,12 @@ TEST(Curvature, SphereWithDefaultSmoothingIsBiasedButCentred) {
 TEST(Curvature, NoisySphereNeedsTheSmoothing) {
   // Noise of 0.2 x the mean spacing along the normal.
   const Indexed s(sample::sample_sphere(2.0, sampled(20000, 5, 0.005)));
-  const Values rough = values(estimate_curvature(s.cloud, *s.tree, no_smoothing()));
-  const Values smooth = values(estimate_curvature(s.cloud, *s.tree));
+  CurvatureOptions paper;  // SPEC B.3's 5 iterations, whatever the noise
+  paper.adaptive_smoothing = false;
+  CurvatureOptions none = no_smoothing();
+  none.adaptive_smoothing = false;
+  const Values rough = values(estimate_curvature(s.cloud, *s.tree, none));
+  const Values smooth = values(estimate_curvature(s.cloud, *s.tree, paper));
   auto spread = [](const Values& v) { return quantile(v.mean, 0.9) - quantile(v.mean, 0.1); };
   EXPECT_LT(spread(smooth), 0.4 * spread(rough));  // measured 0.33
   EXPECT_NEAR(quantile(smooth.mean, 0.5), 0.5, 0.06 * 0.5);
@@ -158,6 +162,24 @@ TEST(Curvature, PlaneGivesExactZerosAndATiltedPlaneNearZeros) {
   EXPECT_LT(quantile(all.k1, 0.5), 1e-4);
   EXPECT_LT(std::max(max_abs_error(inner.k1, 0), max_abs_error(inner.k2, 0)), 2e-3);
   EXPECT_LT(std::max(max_abs_error(all.k1, 0), max_abs_error(all.k2, 0)), 0.05);
+}
+
+TEST(Curvature, NoiseRatioMeasuresNoiseNotCurvature) {
+  // A clean sphere reads as clean (its curvature is fitted away), so it is not smoothed; noise
+  // along the normal reads as its RMS over the spacing.
+  const Indexed clean(sample::sample_sphere(2.0, sampled(20000, 5)));
+  const CurvatureField c = estimate_curvature(clean.cloud, *clean.tree);
+  EXPECT_LT(c.noise_ratio, 0.02);
+  EXPECT_EQ(c.smoothing_iterations, 0);
+  const Indexed noisy(sample::sample_sphere(2.0, sampled(20000, 5, 0.03)));  // +-0.03 uniform: RMS 0.017
+  const CurvatureField n = estimate_curvature(noisy.cloud, *noisy.tree);
+  const double spacing = median_spacing(*noisy.tree);
+  EXPECT_NEAR(n.noise_ratio, 0.03 / std::sqrt(3.0) / spacing, 0.35 * 0.03 / std::sqrt(3.0) / spacing);
+  EXPECT_EQ(n.smoothing_iterations, smoothing_for_noise(n.noise_ratio));
+  EXPECT_GT(n.smoothing_iterations, 0);
+  EXPECT_EQ(smoothing_for_noise(0), 0);
+  EXPECT_EQ(smoothing_for_noise(0.1), 1);
+  EXPECT_EQ(smoothing_for_noise(3), 5);
 }
 
 TEST(Curvature, TorusGaussBonnet) {
@@ -269,6 +291,7 @@ TEST(Curvature, PipelineEqualsItsStages) {
   o.neighbours = 24;
   o.select_angle_deg = 30;
   o.smoothing.iterations = 3;
+  o.adaptive_smoothing = false;
   const CurvatureField f = estimate_curvature(t.cloud, *t.tree, o);
   const NeighbourIndices nb = find_neighbours(*t.tree, 24);
   std::vector<Vec3f> normals = estimate_normals(t.cloud.points, nb);
@@ -276,7 +299,7 @@ TEST(Curvature, PipelineEqualsItsStages) {
   CurvatureField g;
   g.smoothed = smooth_points(t.cloud.points, kept, o.smoothing);
   g.normals = refine_normals(g.smoothed, nb, normals);
-  orient_normals(g.smoothed, g.normals, kept);
+  orient_normals(g.smoothed, g.normals, kept, {}, nullptr, {}, t.tree.get());  // rays meet the cloud itself
   PrincipalCurvatures pc = fit_curvature(g.smoothed, g.normals, kept);
   g.k1 = pc.k1;
   g.k2 = pc.k2;

@@ -11,9 +11,10 @@ void EstimateFlags::add_to(CLI::App& sub, const std::string& smooth_sigma_flag) 
   sub.add_option("--angle", estimate.select_angle_deg, "Angle criterion in degrees, 0 keeps all M (SPEC B.2)")
       ->check(CLI::Range(0.0, 179.0))
       ->capture_default_str();
-  sub.add_option("--smooth-iterations", estimate.smoothing.iterations, "Smoothing iterations, 0: none (SPEC B.3)")
-      ->check(CLI::Range(0, 1000))
-      ->capture_default_str();
+  smooth_iterations_ = sub.add_option("--smooth-iterations", estimate.smoothing.iterations,
+                                      "Smoothing iterations, 0: none (SPEC B.3); absent: from the scan's noise (0 on "
+                                      "a clean scan, 5 on a noisy one)")
+                           ->check(CLI::Range(0, 1000));
   sub.add_option("--smoothing", smoothing, "gaussian, or taubin (lambda then mu per iteration: no shrinking)")
       ->check(CLI::IsMember({"gaussian", "taubin"}))
       ->capture_default_str();
@@ -23,9 +24,10 @@ void EstimateFlags::add_to(CLI::App& sub, const std::string& smooth_sigma_flag) 
                  "Gaussian weight width as a fraction of s_p (each point's farthest kept neighbour)")
       ->capture_default_str();
   sub.add_option("--orient", orient,
-                 "outward: propagate, then out of each component; viewpoint: propagate, then towards --viewpoint; "
+                 "visibility: propagate within regions, vote each in or out by rays; outward: propagate, then out of "
+                 "each component (the paper); viewpoint: propagate, then towards --viewpoint; "
                  "input: the sign of the input normals")
-      ->check(CLI::IsMember({"outward", "viewpoint", "input"}))
+      ->check(CLI::IsMember({"visibility", "outward", "viewpoint", "input"}))
       ->capture_default_str();
   sub.add_option("--viewpoint", viewpoint, "X Y Z of the scanner (cloud coordinates) for --orient viewpoint")
       ->expected(3);
@@ -38,9 +40,11 @@ void EstimateFlags::add_to(CLI::App& sub, const std::string& smooth_sigma_flag) 
 
 CurvatureOptions EstimateFlags::resolve(const char* command) const {
   CurvatureOptions options = estimate;
+  options.adaptive_smoothing = smooth_iterations_ == nullptr || smooth_iterations_->count() == 0;
   options.smoothing.method = smoothing == "taubin" ? SmoothingMethod::taubin : SmoothingMethod::gaussian;
   options.fit_normals = fit_normals == "pca" ? NormalMethod::pca : NormalMethod::quadric;
   if (orient == "input") options.orientation.method = OrientationMethod::input_normals;
+  if (orient == "outward") options.orientation.method = OrientationMethod::outward;
   if (orient == "viewpoint") {
     if (viewpoint.size() != 3) throw Error(std::string(command) + ": --orient viewpoint needs --viewpoint X Y Z");
     options.orientation.method = OrientationMethod::viewpoint;

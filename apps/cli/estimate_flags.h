@@ -12,7 +12,8 @@ namespace cloudcurves::cli {
 struct EstimateFlags {
   CurvatureOptions estimate;
   std::string smoothing = "gaussian";
-  std::string orient = "outward";
+  CLI::Option* smooth_iterations_ = nullptr;  // given: smoothing as asked, else adaptive
+  std::string orient = "visibility";
   std::string fit_normals = "quadric";
   std::vector<double> viewpoint;
   bool timings = false;

@@ -71,20 +71,27 @@ CurvatureField estimate_curvature(const Cloud& cloud, const KdTree& tree, const 
   out.seconds.normals = clock.lap();
   out.kept = select_neighbours(points, out.normals, neighbours, options.select_angle_deg, progress);
   out.seconds.selection = clock.lap();
-  out.smoothed = smooth_points(points, out.kept, options.smoothing, progress);
+  SmoothingOptions smoothing = options.smoothing;
+  if (options.adaptive_smoothing) {
+    const double spacing = median_spacing(tree);
+    out.noise_ratio = spacing > 0 ? noise_ratio(points, neighbours, spacing) : 0;
+    smoothing.iterations = smoothing_for_noise(out.noise_ratio);
+  }
+  out.smoothing_iterations = smoothing.iterations;
+  out.smoothed = smooth_points(points, out.kept, smoothing, progress);
   out.seconds.smoothing = clock.lap();
   {
     const ProgressFn renormal_progress = [&progress](std::string_view, double f) { report(progress, "renormals", f); };
     if (options.fit_normals == NormalMethod::quadric) {
       out.normals = refine_normals(out.smoothed, neighbours, out.normals, renormal_progress);
-    } else if (options.smoothing.iterations > 0) {
+    } else if (smoothing.iterations > 0) {
       out.normals = estimate_normals(out.smoothed, neighbours, NormalMethod::pca, renormal_progress);
     }
   }
   out.seconds.renormals = clock.lap();
   neighbours = NeighbourIndices{};  // 4 M bytes per point: freed before the rest
   const OrientationReport orientation =
-      orient_normals(out.smoothed, out.normals, out.kept, options.orientation, &cloud.normals, progress);
+      orient_normals(out.smoothed, out.normals, out.kept, options.orientation, &cloud.normals, progress, &tree);
   out.components = orientation.components;
   out.ambiguous_components = orientation.ambiguous_components;
   out.seconds.orientation = clock.lap();

@@ -201,10 +201,14 @@ double mean_spacing(const KdTree& tree, std::size_t max_samples) {
   return sum / static_cast<double>(samples);
 }
 
-double mean_distinct_spacing(const KdTree& tree, std::size_t max_samples) {
+namespace {
+
+// Distance from each sampled point to its nearest point at a positive distance (-1 where more
+// than 15 copies sit on it).
+std::vector<double> distinct_nearest(const KdTree& tree, std::size_t max_samples, const char* function) {
   const std::size_t n = tree.size();
-  if (n < 2) throw Error("mean_distinct_spacing: needs at least 2 points, the cloud has " + std::to_string(n));
-  if (max_samples == 0) throw Error("mean_distinct_spacing: max_samples=0");
+  if (n < 2) throw Error(std::string(function) + ": needs at least 2 points, the cloud has " + std::to_string(n));
+  if (max_samples == 0) throw Error(std::string(function) + ": max_samples=0");
   const std::size_t samples = std::min(n, max_samples);
   const auto& points = tree.cloud().points;
   std::vector<double> nearest(samples, -1);
@@ -222,6 +226,13 @@ double mean_distinct_spacing(const KdTree& tree, std::size_t max_samples) {
         break;
       }
   }
+  return nearest;
+}
+
+}  // namespace
+
+double mean_distinct_spacing(const KdTree& tree, std::size_t max_samples) {
+  const std::vector<double> nearest = distinct_nearest(tree, max_samples, "mean_distinct_spacing");
   double sum = 0;
   std::size_t counted = 0;
   for (double d : nearest)
@@ -230,6 +241,15 @@ double mean_distinct_spacing(const KdTree& tree, std::size_t max_samples) {
       ++counted;
     }
   return counted == 0 ? 0.0 : sum / static_cast<double>(counted);
+}
+
+double median_spacing(const KdTree& tree, std::size_t max_samples) {
+  std::vector<double> nearest = distinct_nearest(tree, max_samples, "median_spacing");
+  nearest.erase(std::remove(nearest.begin(), nearest.end(), -1.0), nearest.end());
+  if (nearest.empty()) return 0.0;
+  const auto mid = nearest.begin() + static_cast<std::ptrdiff_t>(nearest.size() / 2);
+  std::nth_element(nearest.begin(), mid, nearest.end());
+  return *mid;
 }
 
 }  // namespace cloudcurves

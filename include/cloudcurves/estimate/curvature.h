@@ -6,6 +6,7 @@
 #include <cloudcurves/core/cloud.h>
 #include <cloudcurves/core/progress.h>
 #include <cloudcurves/estimate/cubic_fit.h>
+#include <cloudcurves/estimate/noise.h>
 #include <cloudcurves/estimate/normals.h>
 #include <cloudcurves/estimate/orientation.h>
 #include <cloudcurves/estimate/selection.h>
@@ -22,6 +23,9 @@ struct CurvatureOptions {
                                     // >= 3 (the cubic fit needs 3 kept neighbours)
   double select_angle_deg = 35;     // alpha of SPEC B.2; 0 keeps all M neighbours
   SmoothingOptions smoothing;       // SPEC B.3: 5 Gaussian iterations, lambda 0.5
+  bool adaptive_smoothing = true;   // iterations from the scan's noise (smoothing_for_noise of
+                                    // noise_ratio: 0 on a clean scan, 5 on a noisy one) instead of
+                                    // smoothing.iterations; false: smoothing.iterations as given
   NormalMethod fit_normals = NormalMethod::quadric;  // normals on the smoothed cloud, for the
                                     // orientation and the fit. quadric: refine_normals of the first
                                     // PCA normals; pca: PCA again (SPEC B.1 as written, but the
@@ -49,6 +53,8 @@ struct CurvatureField {
   KeptNeighbours kept;           // angle-criterion neighbours (CSR) and s_p (kept.spacing)
   std::vector<Vec3f> smoothed;   // smoothed positions the curvature was estimated on (equal to
                                  // the cloud's points when smoothing is off)
+  double noise_ratio = 0;        // noise_ratio of the cloud (computed with adaptive smoothing)
+  int smoothing_iterations = 0;  // the iterations used
   std::size_t components = 0;    // orientation: connected components of the neighbour graph
   std::size_t ambiguous_components = 0;
   StageSeconds seconds;

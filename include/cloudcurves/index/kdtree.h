@@ -88,5 +88,9 @@ double mean_spacing(const KdTree& tree, std::size_t max_samples = 200000);
 // (0 when every point sits on others). Merged scans repeat points; lengths that scale with the
 // spacing (feature-line slices) need the sampling density, not the duplicates.
 double mean_distinct_spacing(const KdTree& tree, std::size_t max_samples = 200000);
+// The median of the same distances: a stray point, or a few thousand, cannot move it, where one
+// point far away moves the mean without bound. Every length the feature lines derive from the
+// cloud is a multiple of this.
+double median_spacing(const KdTree& tree, std::size_t max_samples = 200000);
 
 }  // namespace cloudcurves
