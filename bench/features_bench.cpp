@@ -5,7 +5,7 @@
 //
 //   features_bench [--sizes 100000,650000,1000000] [--threads T] [--cloud FILE]
 //
-// Columns: read (binary PLY), index (k-d tree + spatial reorder + mean spacing), then
+// Columns: read (binary PLY), index (k-d tree + spatial reorder + stray points + median spacing), then
 // estimate_curvature's stages (knn: M = 30 neighbours; pca: normals; select: angle criterion;
 // smooth: 5 Gaussian
 // iterations; renorm: normals of the smoothed cloud; orient; fit: the cubic fit), then
@@ -16,7 +16,7 @@
 #include <cloudcurves/estimate/curvature.h>
 #include <cloudcurves/export/feature_export.h>
 #include <cloudcurves/export/illustration.h>
-#include <cloudcurves/features/feature_lines.h>
+#include <cloudcurves/features/feature_pipeline.h>
 #include <cloudcurves/io/cloud_io.h>
 #include <cloudcurves/sample/stone_tool.h>
 #include <sys/wait.h>
@@ -57,13 +57,13 @@ void run(const std::string& input, const std::string& out) {
   Cloud& cloud = r.cloud;
   const double read = since(t0);
   const KdTree tree = index_cloud(cloud);
-  const double spacing = mean_distinct_spacing(tree);
+  FeaturePipeline pipeline(cloud, tree);
+  const double spacing = pipeline.spacing();
   const double index = since(t0);
-  const CurvatureField field = estimate_curvature(cloud, tree);
+  const CurvatureOptions estimate;
+  const CurvatureField& field = pipeline.field(estimate);
   since(t0);
-  const FeatureInput in{cloud.size(), cloud.points.data(), field.k1.data(), field.k2.data(),
-                        field.d1.data(), field.d2.data(), field.kept.spacing.data()};
-  const FeatureLines lines = extract_feature_lines(in, tree, spacing);
+  const FeatureLines lines = pipeline.extract(estimate, FeatureLineOptions{});
   since(t0);
   FeatureExportOptions eo;
   eo.dxf = true;

@@ -111,14 +111,14 @@ TEST(FeaturePoints, ThresholdsAndAutomaticSigma) {
   EXPECT_TRUE(feature_points(ridge->input(), FeatureType::ridge, 2.5).empty());
   EXPECT_THROW(feature_points(ridge->input(), FeatureType::ridge, 0), Error);
   EXPECT_THROW(feature_points(ridge->input(), FeatureType::ridge, NAN), Error);
-  // Automatic: 3 of 41 rows carry curvature, so median and MAD are 0 and the size floor
-  // (20 / diagonal) decides.
-  const SigmaChoice s = automatic_sigma(ridge->input(), std::sqrt(32.0));
+  // Automatic: the smaller curvature is 0 everywhere, so its median and MAD are 0 and the bend
+  // floor (0.03 / spacing) decides.
+  const SigmaChoice s = automatic_sigma(ridge->input(), 0.1);
   EXPECT_EQ(s.median, 0);
   EXPECT_EQ(s.noise_floor, 0);
-  EXPECT_NEAR(s.sigma, 20 / std::sqrt(32.0), 1e-12);
+  EXPECT_NEAR(s.sigma, 0.03 / 0.1, 1e-12);
   // Scaling the cloud by 10 divides curvature and the floor by 10: the same points qualify.
-  EXPECT_NEAR(automatic_sigma(ridge->input(), 10 * std::sqrt(32.0)).sigma, s.sigma / 10, 1e-12);
+  EXPECT_NEAR(automatic_sigma(ridge->input(), 10 * 0.1).sigma, s.sigma / 10, 1e-12);
   EXPECT_EQ(feature_curvature(0.5f, -2.f), -2.f);
   EXPECT_EQ(feature_curvature(2.f, -0.5f), 2.f);
   EXPECT_TRUE(std::isnan(feature_curvature(NAN, 1.f)));
@@ -229,7 +229,8 @@ TEST(FeatureLines, OneSmoothRidgeOnAPlaneAndNothingElse) {
   EXPECT_EQ(line.type, FeatureType::ridge);
   EXPECT_FALSE(line.closed);
   EXPECT_GT(line.mean_curvature, 2.5);  // the crest's points, 3 at the centre
-  EXPECT_TRUE(line.sharp);  // 3 > 2 sigma
+  EXPECT_EQ(line.sharp, line.mean_curvature > lines.report.sharp);
+  EXPECT_NEAR(lines.report.sharp, 3.0, 1e-12);  // 3 x sigma
   EXPECT_EQ(line.spline.degree, 3);
   // The smoothed line follows the curve closely, and more closely than the raw zigzag.
   double raw = 0, smooth = 0, smooth_max = 0;

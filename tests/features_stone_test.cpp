@@ -1,10 +1,10 @@
-// Feature lines end to end on sampled shapes with known ridges (SPEC B, issue 5 item 7): the
-// knapped stone tool (ground-truth scar boundaries from its construction), a noisy stone tool, a
-// box (12 edges) and a plane (nothing). Curvature by estimate_curvature, lines by
-// extract_feature_lines, all with their defaults.
+// Feature lines end to end on sampled shapes with known ridges (SPEC B): the knapped stone tool
+// (ground-truth scar boundaries from its construction), a noisy stone tool, a box (12 edges) and
+// a plane (nothing). The whole pipeline (FeaturePipeline: stray points, spacing, estimates,
+// lines), all with its defaults.
 #include <cloudcurves/core/parallel.h>
 #include <cloudcurves/estimate/curvature.h>
-#include <cloudcurves/features/feature_lines.h>
+#include <cloudcurves/features/feature_pipeline.h>
 #include <cloudcurves/sample/analytic.h>
 #include <cloudcurves/sample/stone_tool.h>
 #include <gtest/gtest.h>
@@ -23,12 +23,12 @@ struct Extracted {
 
 Extracted extract(Cloud cloud, const FeatureLineOptions& options = {}) {
   Extracted e;
-  const KdTree tree = index_cloud(cloud);
-  e.spacing = mean_spacing(tree);
-  const CurvatureField f = estimate_curvature(cloud, tree);
-  const FeatureInput in{cloud.size(), cloud.points.data(), f.k1.data(), f.k2.data(), f.d1.data(), f.d2.data(),
-                        f.kept.spacing.data()};
-  e.lines = extract_feature_lines(in, tree, e.spacing, options);
+  {
+    const KdTree tree = index_cloud(cloud);
+    FeaturePipeline pipeline(cloud, tree);
+    e.spacing = pipeline.spacing();
+    e.lines = pipeline.extract(CurvatureOptions{}, options);
+  }
   e.cloud = std::move(cloud);
   return e;
 }
@@ -96,15 +96,14 @@ TEST(StoneToolLines, NoisyScanStillFindsThem) {
 }
 
 TEST(BoxLines, TheTwelveEdgesAndNothingElse) {
-  // A 40 x 30 x 20 box sliced along all three axes: every edge within 1.5 spacings of a ridge line, no ridge point farther
-  // than 3 spacings from an edge, no valleys.
+  // A 40 x 30 x 20 box: every edge within 1.5 spacings of a ridge line, no ridge point farther
+  // than 3 spacings from an edge, no valleys. Local growing finds the edges along all three axes;
+  // the paper's slabs need all three named (its default, xy, skips the edges along z).
   sample::SampleOptions o;
   o.points = 60000;
   o.seed = 4;
   const Vec3d size(40, 30, 20);
-  FeatureLineOptions lines;
-  lines.axes = "xyz";  // edges along z are more than 60 degrees from X and Y: the default "xy" skips them
-  const Extracted e = extract(sample::sample_box(size, o), lines);
+  const Extracted e = extract(sample::sample_box(size, o));
   std::vector<std::vector<Vec3d>> edges;
   const Vec3d h = size / 2;
   for (int axis = 0; axis < 3; ++axis)

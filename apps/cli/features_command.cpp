@@ -5,7 +5,7 @@
 #include <cloudcurves/estimate/curvature.h>
 #include <cloudcurves/export/feature_export.h>
 #include <cloudcurves/export/illustration.h>
-#include <cloudcurves/features/feature_lines.h>
+#include <cloudcurves/features/feature_pipeline.h>
 
 #include <chrono>
 #include <cstdio>
@@ -25,6 +25,9 @@ struct FeaturesCommandOptions {
   FeatureLineOptions lines;
   std::string junctions = "continue";
   bool no_close = false;
+  bool keep_outliers = false;
+  std::string strength = "prominence";
+  std::vector<double> ring = {6, 12};
   bool dxf = false;
   bool no_svg = false;
   std::string style = "lithic";
@@ -58,6 +61,9 @@ int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
   FeatureLineOptions lines = o.lines;
   lines.junctions = o.junctions == "split" ? JunctionRule::split : JunctionRule::continue_;
   lines.close_open_ends = !o.no_close;
+  lines.prominence = o.strength == "prominence";
+  lines.ring.inner_spacings = o.ring.at(0);
+  lines.ring.outer_spacings = o.ring.at(1);
   validate(lines, "features");
   IllustrationOptions drawing;
   drawing.style = o.style == "analysis" ? IllustrationStyle::analysis : IllustrationStyle::lithic;
@@ -76,23 +82,31 @@ int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
   o.estimate.apply_cloud(estimate, cloud, o.cloud);
   auto t0 = std::chrono::steady_clock::now();
   const KdTree tree = index_cloud(cloud);
-  const double spacing = mean_distinct_spacing(tree);
+  FeatureCleaning cleaning;
+  cleaning.remove_outliers = !o.keep_outliers;
+  FeaturePipeline pipeline(cloud, tree, cleaning);
+  const double spacing = pipeline.spacing();
   const double index_seconds = seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
-  const CurvatureField field = estimate_curvature(cloud, tree, estimate, bar.callback());
+  pipeline.field(estimate, bar.callback());
   const double curvature_seconds = seconds_since(t0);
-  const FeatureInput input{cloud.size(), cloud.points.data(), field.k1.data(), field.k2.data(),
-                           field.d1.data(), field.d2.data(), field.kept.spacing.data()};
   t0 = std::chrono::steady_clock::now();
-  const FeatureLines result = extract_feature_lines(input, tree, spacing, lines, bar.callback());
+  const FeatureLines result = pipeline.extract(estimate, lines, bar.callback());
   const double lines_seconds = seconds_since(t0);
   bar.clear();
+  if (pipeline.outliers() > 0)
+    warn(global, o.cloud + ": left out " + std::to_string(pipeline.outliers()) +
+                     " stray points (isolated, or off the surface of their neighbours; --keep-outliers keeps them)");
 
   nlohmann::json parameters = {{"cloud", o.cloud},
                                {"neighbours", estimate.neighbours},
                                {"select_angle_deg", estimate.select_angle_deg},
-                               {"smoothing_iterations", estimate.smoothing.iterations},
+                               {"smoothing_iterations", pipeline.field(estimate).smoothing_iterations},
+                               {"smoothing_adaptive", estimate.adaptive_smoothing},
+                               {"noise_ratio", pipeline.field(estimate).noise_ratio},
                                {"sigma", result.report.sigma},
+                               {"strength", lines.prominence ? "prominence" : "curvature"},
+                               {"outliers_removed", pipeline.outliers()},
                                {"sigma_automatic", result.report.automatic_sigma},
                                {"axes", lines.axes},
                                {"slice", result.report.slice},
@@ -109,7 +123,7 @@ int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
   if (!o.no_svg) {
     drawing.spacing = spacing;
     if (!(o.scale > 0)) drawing.scale = automatic_scale(bounding_box(cloud).extent().maxCoeff(), drawing.unit);
-    if (drawing.style == IllustrationStyle::analysis) cloud.normals = field.normals;  // shading
+    if (drawing.style == IllustrationStyle::analysis) cloud.normals = pipeline.normals_per_point();  // shading
     write_illustration((std::filesystem::path(o.out) / "illustration.svg").string(), cloud, result.lines, drawing);
   }
   const double write_seconds = seconds_since(t0);
@@ -144,12 +158,26 @@ Command add_features_command(CLI::App& app, const GlobalOptions& global) {
                   "Output folder: ridges.obj, valleys.obj, lines.json, illustration.svg (and lines.dxf)")
       ->required();
   sub->add_option("--sigma", o->lines.sigma,
-                  "Curvature threshold (1/unit) of ridge and valley points (SPEC B.5); 0 or absent: automatic, "
-                  "max(20 / diagonal, median + 6 MAD of |kappa|)")
+                  "Threshold (1/unit) on the strength of ridge and valley points (SPEC B.5); 0 or absent: "
+                  "automatic, max(0.03 / spacing, 4.5 x 1.4826 x MAD of the smaller principal curvature)")
       ->check(CLI::NonNegativeNumber);
-  sub->add_option("--axes", o->lines.axes, "Slicing axes, letters of xyz (SPEC B.6; the paper: xy for thin tools)")
+  sub->add_option("--strength", o->strength,
+                  "prominence: curvature above its surroundings (curved faces give no lines); curvature: kappa "
+                  "itself (SPEC B.5)")
+      ->check(CLI::IsMember({"prominence", "curvature"}))
       ->capture_default_str();
-  sub->add_option("--slice", o->lines.slice_spacings, "Slab thickness d in mean point spacings (SPEC B.6)")
+  sub->add_option("--ring", o->ring,
+                  "With --strength prominence: the surroundings a point is compared with, the ring between "
+                  "INNER and OUTER spacings")
+      ->expected(2)
+      ->capture_default_str();
+  sub->add_option("--axes", o->lines.axes,
+                  "local: grow along each point's own line direction (any pose); or slicing axes, letters of xyz "
+                  "(SPEC B.6; the paper: xy for thin tools)")
+      ->capture_default_str();
+  sub->add_flag("--keep-outliers", o->keep_outliers,
+                "Keep stray points (isolated, or hovering off the surface) instead of leaving them out");
+  sub->add_option("--slice", o->lines.slice_spacings, "Slab thickness d in point spacings (median nearest-neighbour distance; SPEC B.6)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   sub->add_option("--min-line", o->lines.min_line_spacings, "Remove lines shorter than this (spacings)")
@@ -159,7 +187,7 @@ Command add_features_command(CLI::App& app, const GlobalOptions& global) {
                   "Remove branches from a free end to a junction shorter than this (spacings)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  sub->add_option("--sharp", o->lines.sharp, "K(l) above which a line is sharp and drawn thick (1/unit); 0: 2 x sigma")
+  sub->add_option("--sharp", o->lines.sharp, "K(l) above which a line is sharp and drawn thick (1/unit); 0: 3 x sigma")
       ->check(CLI::NonNegativeNumber);
   sub->add_flag("--no-close", o->no_close, "Leave open line ends open (skip SPEC B.7.1)");
   sub->add_option("--junctions", o->junctions,

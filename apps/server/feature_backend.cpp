@@ -4,10 +4,10 @@
 // axes rerun the line extraction alone.
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/estimate/curvature.h>
-#include <cloudcurves/features/feature_lines.h>
+#include <cloudcurves/features/feature_pipeline.h>
 
 #include <mutex>
-#include <optional>
+#include <memory>
 
 #include "feature_jobs.h"
 
@@ -23,43 +23,42 @@ class LibraryFeatureBackend : public FeatureBackend {
     CurvatureOptions estimate;
     estimate.neighbours = p.neighbours;
     estimate.select_angle_deg = p.angle_deg;
-    estimate.smoothing.iterations = p.smoothing_iterations;
+    estimate.adaptive_smoothing = p.smoothing_iterations < 0;
+    if (p.smoothing_iterations >= 0) estimate.smoothing.iterations = p.smoothing_iterations;
     validate(estimate, "features");
     if (cloud_.size() <= static_cast<std::size_t>(p.neighbours))
       throw Error("features: the cloud has " + std::to_string(cloud_.size()) + " points, fewer than neighbours + 1 = " +
                   std::to_string(p.neighbours + 1));
-    const Key key{p.neighbours, p.angle_deg, p.smoothing_iterations};
-    if (!field_ || !(key_ == key)) {
-      field_.reset();
-      if (spacing_ == 0) spacing_ = mean_distinct_spacing(tree_);
-      field_ = estimate_curvature(cloud_, tree_, estimate, [&](std::string_view stage, double f) {
-        report(progress, stage, 0.8 * f);
-      });
-      key_ = key;
-      auto kappa = std::make_shared<std::vector<float>>(cloud_.size());
-      for (std::size_t i = 0; i < cloud_.size(); ++i) (*kappa)[i] = feature_curvature(field_->k1[i], field_->k2[i]);
+    if (!pipeline_) pipeline_ = std::make_unique<FeaturePipeline>(cloud_, tree_);
+    pipeline_->field(estimate, [&](std::string_view stage, double f) { report(progress, stage, 0.8 * f); });
+    {
+      auto kappa = std::make_shared<std::vector<float>>(pipeline_->curvature_per_point());
       std::lock_guard<std::mutex> lock(kappa_mutex_);
       kappa_ = std::move(kappa);
     }
     FeatureResult result;
     if (cancelled) return result;
     FeatureLineOptions o;
-    o.axes.clear();
-    for (int a = 0; a < 3; ++a)
-      if (p.axes[a]) o.axes += static_cast<char>('x' + a);
+    if (!p.local_axes) {
+      o.axes.clear();
+      for (int a = 0; a < 3; ++a)
+        if (p.axes[a]) o.axes += static_cast<char>('x' + a);
+    }
     o.slice_spacings = p.slice_spacings;
     if (p.min_length_spacings > 0) o.min_line_spacings = p.min_length_spacings;
-    const FeatureInput input{cloud_.size(), cloud_.points.data(), field_->k1.data(), field_->k2.data(),
-                             field_->d1.data(), field_->d2.data(), field_->kept.spacing.data()};
     if (p.sigma > 0) {
       o.sigma = p.sigma;
     } else {
       // Automatic, scaled by the panel's factor: the slider needs no units.
-      const SigmaChoice auto_sigma = automatic_sigma(input, bounding_box(cloud_).diagonal(), o.automatic);
+      const CurvatureField& f = pipeline_->field(estimate);
+      const Cloud& work = cloud_for(f);
+      const FeatureInput input{f.size(), work.points.data(), f.k1.data(), f.k2.data(),
+                               f.d1.data(), f.d2.data(), f.kept.spacing.data()};
+      const SigmaChoice auto_sigma = automatic_sigma(input, pipeline_->spacing(), o.automatic);
       o.sigma = auto_sigma.sigma * p.sigma_factor;
       result.automatic_sigma = auto_sigma.sigma;
     }
-    const FeatureLines lines = extract_feature_lines(input, tree_, spacing_, o, [&](std::string_view stage, double f) {
+    const FeatureLines lines = pipeline_->extract(estimate, o, [&](std::string_view stage, double f) {
       report(progress, stage, 0.8 + 0.2 * f);
     });
     result.sigma = lines.report.sigma;
@@ -80,17 +79,20 @@ class LibraryFeatureBackend : public FeatureBackend {
   }
 
  private:
-  struct Key {
-    int neighbours = 0;
-    double angle = 0;
-    int smoothing = 0;
-    bool operator==(const Key& k) const { return neighbours == k.neighbours && angle == k.angle && smoothing == k.smoothing; }
-  };
+  // The positions the field was estimated on: the kept points (the sizes tell).
+  const Cloud& cloud_for(const CurvatureField& f) {
+    if (f.size() == cloud_.size()) return cloud_;
+    if (!kept_ || kept_->size() != f.size()) {
+      kept_ = std::make_unique<Cloud>();
+      for (std::uint32_t i : pipeline_->kept_to_cloud()) kept_->points.push_back(cloud_.points[i]);
+    }
+    return *kept_;
+  }
+
   const Cloud& cloud_;
   const KdTree& tree_;
-  double spacing_ = 0;
-  Key key_;
-  std::optional<CurvatureField> field_;
+  std::unique_ptr<FeaturePipeline> pipeline_;
+  std::unique_ptr<Cloud> kept_;
   mutable std::mutex kappa_mutex_;
   std::shared_ptr<const std::vector<float>> kappa_;
 };

@@ -105,7 +105,7 @@ FeatureParams parse_feature_params(const app::JsonInput& in) {
     if (!(p.slice_spacings > 0 && p.slice_spacings <= 1000)) in.fail("/slice_spacings", "expected (0, 1000]");
   }
   if (j.contains("smoothing_iterations"))
-    p.smoothing_iterations = static_cast<int>(in.integer(j["smoothing_iterations"], "/smoothing_iterations", 0, 100));
+    p.smoothing_iterations = static_cast<int>(in.integer(j["smoothing_iterations"], "/smoothing_iterations", -1, 100));
   if (j.contains("angle_deg")) {
     p.angle_deg = in.number(j["angle_deg"], "/angle_deg");
     if (!(p.angle_deg >= 0 && p.angle_deg < 180)) in.fail("/angle_deg", "expected [0, 180)");
@@ -114,7 +114,10 @@ FeatureParams parse_feature_params(const app::JsonInput& in) {
     p.min_length_spacings = in.number(j["min_length_spacings"], "/min_length_spacings");
     if (p.min_length_spacings < 0) in.fail("/min_length_spacings", "must be >= 0");
   }
-  if (j.contains("axes")) {
+  if (j.contains("axes") && j["axes"].is_string()) {
+    if (j["axes"].get<std::string>() != "local") in.fail("/axes", "expected \"local\" or an array of \"x\", \"y\", \"z\"");
+  } else if (j.contains("axes")) {
+    p.local_axes = false;
     const auto& a = in.array(j["axes"], "/axes");
     p.axes[0] = p.axes[1] = p.axes[2] = false;
     for (std::size_t i = 0; i < a.size(); ++i) {
@@ -135,7 +138,7 @@ nlohmann::json params_json(const FeatureParams& p) {
           {"sigma_factor", p.sigma_factor},
           {"neighbours", p.neighbours},
           {"slice_spacings", p.slice_spacings},
-          {"axes", axes},
+          {"axes", p.local_axes ? nlohmann::json("local") : axes},
           {"smoothing_iterations", p.smoothing_iterations},
           {"angle_deg", p.angle_deg},
           {"min_length_spacings", p.min_length_spacings}};

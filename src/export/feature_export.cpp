@@ -59,7 +59,7 @@ std::string feature_lines_json(const Cloud& cloud, const FeatureLines& lines, co
     root["report"]["sigma_rule"] = {{"median", r.sigma_choice.median},
                                     {"mad", r.sigma_choice.mad},
                                     {"noise_floor", r.sigma_choice.noise_floor},
-                                    {"size_floor", r.sigma_choice.size_floor}};
+                                    {"bend_floor", r.sigma_choice.bend_floor}};
   nlohmann::json list = nlohmann::json::array();
   std::size_t ridge = 0, valley = 0;
   for (const auto& line : lines.lines) {

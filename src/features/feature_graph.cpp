@@ -255,7 +255,8 @@ void merge_close_junctions(FeatureGraph& graph, const std::vector<Vec3f>& positi
   }
 }
 
-void prune(FeatureGraph& graph, const std::vector<Vec3f>& positions, double min_line, double min_branch) {
+void prune(FeatureGraph& graph, const std::vector<Vec3f>& positions, double min_line, double min_branch,
+           const std::vector<float>* strength, double strong, double min_strong_line) {
   // Short branches hanging off junctions, until none is left.
   for (int round = 0; round < 64 && min_branch > 0; ++round) {
     const std::vector<GraphBranch> all = branches(graph);
@@ -286,11 +287,23 @@ void prune(FeatureGraph& graph, const std::vector<Vec3f>& positions, double min_
     const std::uint32_t a = find(e[0]), b = find(e[1]);
     if (a != b) parent[std::max(a, b)] = std::min(a, b);
   }
-  std::unordered_map<std::uint32_t, double> length;
-  for (const auto& e : graph.edges) length[find(e[0])] += edge_length(positions, e[0], e[1]);
+  std::unordered_map<std::uint32_t, double> length, sum, count;
+  for (const auto& e : graph.edges) {
+    const std::uint32_t root = find(e[0]);
+    length[root] += edge_length(positions, e[0], e[1]);
+    if (strength) {
+      sum[root] += std::abs((*strength)[e[0]]) + std::abs((*strength)[e[1]]);
+      count[root] += 2;
+    }
+  }
+  auto kept_component = [&](std::uint32_t root) {
+    const double l = length[root];
+    if (l >= min_line) return true;
+    return strength && strong > 0 && l >= min_strong_line && sum[root] >= strong * count[root];
+  };
   FeatureGraph kept;
   for (const auto& e : graph.edges)
-    if (length[find(e[0])] >= min_line) kept.edges.push_back(e);
+    if (kept_component(find(e[0]))) kept.edges.push_back(e);
   graph = std::move(kept);
 }
 

@@ -193,24 +193,35 @@ void validate(const FeatureLineOptions& o, const char* function) {
   auto check = [&](bool ok, const char* name, double value, const char* rule) {
     if (!ok) throw Error(f + ": " + name + "=" + std::to_string(value) + " " + rule);
   };
-  check(o.sigma >= 0 && std::isfinite(o.sigma), "sigma", o.sigma, "must be >= 0 (0: automatic)");
-  check(o.slice_spacings > 0 && std::isfinite(o.slice_spacings), "slice_spacings", o.slice_spacings, "must be positive");
+  auto finite = [](double v) { return std::isfinite(v); };
+  check(o.sigma >= 0 && finite(o.sigma), "sigma", o.sigma, "must be >= 0 (0: automatic)");
+  // Lengths are multiples of the spacing; bounded, so that no parameter can make a radius query
+  // return the whole cloud.
+  check(o.slice_spacings > 0 && o.slice_spacings <= 100, "slice_spacings", o.slice_spacings, "must be in (0, 100]");
   check(o.max_axis_angle_deg > 0 && o.max_axis_angle_deg <= 90, "max_axis_angle_deg", o.max_axis_angle_deg, "must be in (0, 90]");
-  check(o.min_line_spacings >= 0, "min_line_spacings", o.min_line_spacings, "must be >= 0");
-  check(o.min_branch_spacings >= 0, "min_branch_spacings", o.min_branch_spacings, "must be >= 0");
+  check(o.crest_radius_slices > 0 && o.crest_radius_slices <= 20, "crest_radius_slices", o.crest_radius_slices, "must be in (0, 20]");
+  check(o.max_link_slices > 0 && o.max_link_slices <= 20, "max_link_slices", o.max_link_slices, "must be in (0, 20]");
+  check(o.min_line_spacings >= 0 && finite(o.min_line_spacings), "min_line_spacings", o.min_line_spacings, "must be >= 0");
+  check(o.min_branch_spacings >= 0 && finite(o.min_branch_spacings), "min_branch_spacings", o.min_branch_spacings, "must be >= 0");
   check(o.min_line_fraction >= 0 && o.min_line_fraction < 1, "min_line_fraction", o.min_line_fraction, "must be in [0, 1)");
   check(o.min_branch_fraction >= 0 && o.min_branch_fraction < 1, "min_branch_fraction", o.min_branch_fraction, "must be in [0, 1)");
-  check(o.thin_radius_slices >= 0, "thin_radius_slices", o.thin_radius_slices, "must be >= 0");
-  check(o.junction_merge_slices >= 0, "junction_merge_slices", o.junction_merge_slices, "must be >= 0");
-  check(o.min_cycle_slices >= 0, "min_cycle_slices", o.min_cycle_slices, "must be >= 0");
-  check(o.close_step_slices > 0, "close_step_slices", o.close_step_slices, "must be positive");
-  check(o.close_max_slices > 0, "close_max_slices", o.close_max_slices, "must be positive");
-  check(o.sharp >= 0 && std::isfinite(o.sharp), "sharp", o.sharp, "must be >= 0 (0: 2 x sigma)");
+  check(o.strong_factor >= 0 && finite(o.strong_factor), "strong_factor", o.strong_factor, "must be >= 0 (0: off)");
+  check(o.min_strong_spacings >= 0 && finite(o.min_strong_spacings), "min_strong_spacings", o.min_strong_spacings, "must be >= 0");
+  check(o.thin_radius_slices >= 0 && o.thin_radius_slices <= 20, "thin_radius_slices", o.thin_radius_slices, "must be in [0, 20]");
+  check(o.junction_merge_slices >= 0 && o.junction_merge_slices <= 50, "junction_merge_slices", o.junction_merge_slices, "must be in [0, 50]");
+  check(o.min_cycle_slices >= 0 && finite(o.min_cycle_slices), "min_cycle_slices", o.min_cycle_slices, "must be >= 0");
+  check(o.close_step_slices > 0 && o.close_step_slices <= 20, "close_step_slices", o.close_step_slices, "must be in (0, 20]");
+  check(o.close_max_slices > 0 && o.close_max_slices <= 1000, "close_max_slices", o.close_max_slices, "must be in (0, 1000]");
+  check(o.sharp >= 0 && finite(o.sharp), "sharp", o.sharp, "must be >= 0 (0: sharp_factor x sigma)");
+  check(o.sharp_factor > 0 && finite(o.sharp_factor), "sharp_factor", o.sharp_factor, "must be positive");
   check(o.junction_angle_deg >= 0 && o.junction_angle_deg < 90, "junction_angle_deg", o.junction_angle_deg, "must be in [0, 90)");
-  check(o.points_per_control >= 1, "points_per_control", o.points_per_control, "must be >= 1");
-  if (o.axes.empty()) throw Error(f + ": axes is empty (expected letters of xyz)");
+  check(o.points_per_control >= 1 && finite(o.points_per_control), "points_per_control", o.points_per_control, "must be >= 1");
+  check(o.ring.inner_spacings >= 0 && o.ring.outer_spacings > o.ring.inner_spacings && o.ring.outer_spacings <= 50,
+        "ring.outer_spacings", o.ring.outer_spacings, "must exceed ring.inner_spacings >= 0 and be at most 50");
+  if (o.axes == "local") return;
+  if (o.axes.empty()) throw Error(f + ": axes is empty (expected local, or letters of xyz)");
   for (char c : o.axes)
-    if (c != 'x' && c != 'y' && c != 'z') throw Error(f + ": axes='" + o.axes + "' may only hold x, y and z");
+    if (c != 'x' && c != 'y' && c != 'z') throw Error(f + ": axes='" + o.axes + "' must be local or letters of xyz");
 }
 
 FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree, double spacing,
@@ -233,15 +244,24 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
     rep.sigma = o.sigma;
     return out;  // nothing has a curvature (a line of points, a degenerate cloud): no lines
   }
-  const double diagonal = bounding_box(tree.cloud()).diagonal();
+  const bool local = o.axes == "local";
+  report(progress, "strength", 0.0);
+  std::vector<float> signed_strength;
+  if (o.prominence) {
+    signed_strength = feature_prominence(input, tree, spacing, o.ring);
+  } else {
+    signed_strength.resize(input.size);
+    for (std::size_t i = 0; i < input.size; ++i) signed_strength[i] = feature_curvature(input.k1[i], input.k2[i]);
+  }
   if (o.sigma > 0) {
     rep.sigma = o.sigma;
   } else {
-    rep.sigma_choice = automatic_sigma(input, diagonal > 0 ? diagonal : spacing, o.automatic);
+    rep.sigma_choice = automatic_sigma(input, spacing, o.automatic);
     rep.sigma = rep.sigma_choice.sigma;
     rep.automatic_sigma = true;
   }
-  rep.sharp = o.sharp > 0 ? o.sharp : 2 * rep.sigma;
+  rep.sharp = o.sharp > 0 ? o.sharp : o.sharp_factor * rep.sigma;
+  const double diagonal = o.min_line_fraction > 0 || o.min_branch_fraction > 0 ? bounding_box(tree.cloud()).diagonal() : 0;
   const double min_line = std::max(o.min_line_spacings * spacing, o.min_line_fraction * diagonal);
   const double min_branch = std::max(o.min_branch_spacings * spacing, o.min_branch_fraction * diagonal);
   std::vector<Vec3f> positions(input.positions, input.positions + input.size);
@@ -250,20 +270,44 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
   for (std::size_t i = 0; i < input.size; ++i) {
     direction[i] = line_direction(input, i);
     if (!direction[i].allFinite()) direction[i] = Vec3f::Zero();
-    const float k = std::abs(feature_curvature(input.k1[i], input.k2[i]));
+    const float k = std::abs(signed_strength[i]);
     strength[i] = std::isfinite(k) ? k : 0.f;
   }
 
   LineGrowingOptions grow;
   grow.slice = rep.slice;
   grow.max_axis_angle_deg = o.max_axis_angle_deg;
+  CrestOptions crest;
+  crest.slice = rep.slice;
+  crest.suppress_radius = o.crest_radius_slices * rep.slice;
+  crest.max_angle_deg = o.max_axis_angle_deg;
+  crest.max_link = o.max_link_slices * rep.slice;
+  // Crest points of both types at once: a valley point beside a stronger ridge is the fit's
+  // overshoot next to the crease (and the other way round), not a line of its own.
+  std::vector<std::uint32_t> all_crests;
+  if (local) {
+    std::vector<std::uint32_t> all = feature_points(signed_strength, FeatureType::ridge, rep.sigma);
+    const std::vector<std::uint32_t> valleys = feature_points(signed_strength, FeatureType::valley, rep.sigma);
+    all.insert(all.end(), valleys.begin(), valleys.end());
+    std::sort(all.begin(), all.end());
+    all_crests = crest_points(input, signed_strength, all, crest);
+  }
   for (FeatureType type : {FeatureType::ridge, FeatureType::valley}) {
     const double base = type == FeatureType::ridge ? 0.0 : 0.5;
     auto t0 = std::chrono::steady_clock::now();
     report(progress, "growing", base);
-    const std::vector<std::uint32_t> points = feature_points(input, type, rep.sigma);
+    const std::vector<std::uint32_t> points = feature_points(signed_strength, type, rep.sigma);
     (type == FeatureType::ridge ? rep.ridge_points : rep.valley_points) = points.size();
-    FeatureGraph graph = grow_lines(input, points, o.axes, grow);
+    FeatureGraph graph;
+    if (local) {
+      std::vector<std::uint32_t> crests;
+      for (std::uint32_t i : all_crests)
+        if ((signed_strength[i] > 0) == (type == FeatureType::ridge)) crests.push_back(i);
+      (type == FeatureType::ridge ? rep.ridge_crests : rep.valley_crests) = crests.size();
+      graph = link_crest_points(input, crests, crest);
+    } else {
+      graph = grow_lines(input, points, o.axes, grow);
+    }
     rep.seconds_growing += seconds_since(t0);
 
     t0 = std::chrono::steady_clock::now();
@@ -271,7 +315,8 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
     graph = thin(graph, positions, strength, direction, o.thin_radius_slices * rep.slice, 0.5 * rep.slice,
                  o.min_cycle_slices * rep.slice);
     merge_close_junctions(graph, positions, strength, o.junction_merge_slices * rep.slice);
-    prune(graph, positions, min_line, min_branch);
+    const double strong = o.strong_factor * rep.sigma, min_strong = o.min_strong_spacings * spacing;
+    prune(graph, positions, min_line, min_branch, &strength, strong, min_strong);
     rep.seconds_cleaning += seconds_since(t0);
 
     t0 = std::chrono::steady_clock::now();
@@ -287,12 +332,20 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
       rep.open_ends += closed.open;
     }
     merge_close_junctions(graph, positions, strength, o.junction_merge_slices * rep.slice);
-    prune(graph, positions, min_line, min_branch);
+    prune(graph, positions, min_line, min_branch, &strength, strong, min_strong);
     rep.seconds_modification += seconds_since(t0);
 
     t0 = std::chrono::steady_clock::now();
     report(progress, "smoothing", base + 0.4);
     const std::vector<Chain> chains = assemble(graph, positions, o, rep.slice, rep);
+    // Where each line point is drawn: on the crease between the samples (local), or on the
+    // sample itself (the paper).
+    auto placed = [&](const std::vector<std::uint32_t>& line_points) {
+      if (local && o.place_on_crease) return place_on_crease(input, tree, spacing, signed_strength, points, rep.sigma, line_points, crest);
+      std::vector<Vec3d> pts;
+      for (std::uint32_t p : line_points) pts.push_back(positions[p].cast<double>());
+      return pts;
+    };
     const std::size_t first = out.lines.size();
     for (const Chain& c : chains) {
       FeatureLine line;
@@ -304,9 +357,7 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
       for (std::uint32_t p : c.points) sum += strength[p];
       line.mean_curvature = sum / static_cast<double>(c.points.size());
       line.sharp = line.mean_curvature > rep.sharp;
-      std::vector<Vec3d> pts;
-      for (std::uint32_t p : c.points) pts.push_back(positions[p].cast<double>());
-      smooth(line, pts, o.points_per_control);
+      smooth(line, placed(c.points), o.points_per_control);
       out.lines.push_back(std::move(line));
     }
     // Lines that end on a junction in the middle of a continued line: move that end onto the
@@ -320,14 +371,14 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
     for (std::size_t i = first; i < out.lines.size(); ++i) {
       FeatureLine& line = out.lines[i];
       if (line.spline.empty() || line.closed) continue;
-      std::vector<Vec3d> pts;
-      for (std::uint32_t p : line.points) pts.push_back(positions[p].cast<double>());
+      std::vector<Vec3d> pts = placed(line.points);
       bool moved = false;
       for (int end = 0; end < 2; ++end) {
         const std::uint32_t p = end == 0 ? line.points.front() : line.points.back();
         const auto it = through.find(p);
         if (it == through.end() || it->second == i || out.lines[it->second].spline.empty()) continue;
-        (end == 0 ? pts.front() : pts.back()) = closest_on(out.lines[it->second].spline, positions[p].cast<double>());
+        Vec3d& tip = end == 0 ? pts.front() : pts.back();
+        tip = closest_on(out.lines[it->second].spline, tip);
         moved = true;
       }
       if (moved) smooth(line, pts, o.points_per_control);

@@ -8,6 +8,21 @@
 
 namespace cloudcurves {
 
+namespace {
+
+double median_of(std::vector<float>& v) {
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return static_cast<double>(*mid);
+}
+
+void check_sigma(double sigma) {
+  if (!(sigma > 0) || !std::isfinite(sigma))
+    throw Error("feature_points: sigma=" + std::to_string(sigma) + " must be positive and finite");
+}
+
+}  // namespace
+
 void validate(const FeatureInput& input, const char* function) {
   if (input.size == 0) return;
   if (!input.positions || !input.k1 || !input.k2 || !input.d1 || !input.d2 || !input.reach)
@@ -19,45 +34,85 @@ const char* to_string(FeatureType type) { return type == FeatureType::ridge ? "r
 
 std::vector<std::uint32_t> feature_points(const FeatureInput& input, FeatureType type, double sigma) {
   validate(input, "feature_points");
-  if (!(sigma > 0) || !std::isfinite(sigma))
-    throw Error("feature_points: sigma=" + std::to_string(sigma) + " must be positive and finite");
+  check_sigma(sigma);
+  std::vector<float> kappa(input.size);
+  for (std::size_t i = 0; i < input.size; ++i) kappa[i] = feature_curvature(input.k1[i], input.k2[i]);
+  return feature_points(kappa, type, sigma);
+}
+
+std::vector<std::uint32_t> feature_points(const std::vector<float>& strength, FeatureType type, double sigma) {
+  check_sigma(sigma);
   std::vector<std::uint32_t> out;
   const float s = static_cast<float>(sigma);
-  for (std::size_t i = 0; i < input.size; ++i) {
-    const float kappa = feature_curvature(input.k1[i], input.k2[i]);
-    if (type == FeatureType::ridge ? kappa > s : kappa < -s) out.push_back(static_cast<std::uint32_t>(i));
+  for (std::size_t i = 0; i < strength.size(); ++i) {
+    const float k = strength[i];
+    if (type == FeatureType::ridge ? k > s : k < -s) out.push_back(static_cast<std::uint32_t>(i));
   }
   return out;
 }
 
-SigmaChoice automatic_sigma(const FeatureInput& input, double diagonal, const AutomaticSigmaOptions& options) {
-  validate(input, "automatic_sigma");
-  if (!(diagonal > 0) || !std::isfinite(diagonal))
-    throw Error("automatic_sigma: diagonal=" + std::to_string(diagonal) + " must be positive and finite");
-  if (!(options.outlier_factor >= 0) || !std::isfinite(options.outlier_factor))
-    throw Error("automatic_sigma: outlier_factor=" + std::to_string(options.outlier_factor) + " must be >= 0");
-  if (!(options.size_factor >= 0) || !std::isfinite(options.size_factor))
-    throw Error("automatic_sigma: size_factor=" + std::to_string(options.size_factor) + " must be >= 0");
-  std::vector<float> magnitude;
-  magnitude.reserve(input.size);
-  for (std::size_t i = 0; i < input.size; ++i) {
-    const float kappa = feature_curvature(input.k1[i], input.k2[i]);
-    if (std::isfinite(kappa)) magnitude.push_back(std::abs(kappa));
+std::vector<float> feature_prominence(const FeatureInput& input, const KdTree& tree, double spacing,
+                                      const ProminenceOptions& o) {
+  validate(input, "feature_prominence");
+  if (!(spacing > 0) || !std::isfinite(spacing))
+    throw Error("feature_prominence: spacing=" + std::to_string(spacing) + " must be positive and finite");
+  if (!(o.inner_spacings >= 0) || !(o.outer_spacings > o.inner_spacings) || !std::isfinite(o.outer_spacings))
+    throw Error("feature_prominence: the ring must satisfy 0 <= inner < outer (spacings), got " +
+                std::to_string(o.inner_spacings) + " and " + std::to_string(o.outer_spacings));
+  if (tree.size() != input.size)
+    throw Error("feature_prominence: the tree has " + std::to_string(tree.size()) + " points, the input " +
+                std::to_string(input.size));
+  const std::size_t n = input.size;
+  std::vector<float> kappa(n), out(n);
+  for (std::size_t i = 0; i < n; ++i) kappa[i] = out[i] = feature_curvature(input.k1[i], input.k2[i]);
+  const float inner2 = static_cast<float>(o.inner_spacings * o.inner_spacings * spacing * spacing);
+  const float outer = static_cast<float>(o.outer_spacings * spacing);
+  const float candidate = static_cast<float>(0.01 / spacing);
+#pragma omp parallel
+  {
+    std::vector<Neighbour> found;
+    std::vector<float> ring;
+#pragma omp for schedule(dynamic, 1024)
+    for (std::int64_t s = 0; s < static_cast<std::int64_t>(n); ++s) {
+      const auto i = static_cast<std::size_t>(s);
+      const float k = kappa[i];
+      if (!(std::abs(k) >= candidate)) continue;
+      tree.radius(input.positions[i], outer, found);
+      ring.clear();
+      for (const Neighbour& f : found)
+        if (f.dist2 >= inner2 && std::isfinite(kappa[f.index])) ring.push_back(kappa[f.index]);
+      if (ring.empty()) continue;  // nothing around it to compare with: kappa as it is
+      const float m = static_cast<float>(median_of(ring));
+      const float p = k > 0 ? k - std::max(0.f, m) : k - std::min(0.f, m);
+      out[i] = (p > 0) == (k > 0) ? p : 0.f;
+    }
   }
-  if (magnitude.empty()) throw Error("automatic_sigma: no point has a curvature estimate");
-  auto median_of = [](std::vector<float>& v) {
-    const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-    std::nth_element(v.begin(), mid, v.end());
-    return static_cast<double>(*mid);
-  };
+  return out;
+}
+
+SigmaChoice automatic_sigma(const FeatureInput& input, double spacing, const AutomaticSigmaOptions& options) {
+  validate(input, "automatic_sigma");
+  if (!(spacing > 0) || !std::isfinite(spacing))
+    throw Error("automatic_sigma: spacing=" + std::to_string(spacing) + " must be positive and finite");
+  if (!(options.bend >= 0) || !std::isfinite(options.bend))
+    throw Error("automatic_sigma: bend=" + std::to_string(options.bend) + " must be >= 0");
+  if (!(options.noise_factor >= 0) || !std::isfinite(options.noise_factor))
+    throw Error("automatic_sigma: noise_factor=" + std::to_string(options.noise_factor) + " must be >= 0");
+  std::vector<float> minor;
+  minor.reserve(input.size);
+  for (std::size_t i = 0; i < input.size; ++i) {
+    const float k1 = input.k1[i], k2 = input.k2[i];
+    if (std::isfinite(k1) && std::isfinite(k2)) minor.push_back(k1 >= -k2 ? k2 : k1);
+  }
+  if (minor.empty()) throw Error("automatic_sigma: no point has a curvature estimate");
   SigmaChoice c;
-  c.median = median_of(magnitude);
-  for (float& m : magnitude) m = static_cast<float>(std::abs(m - c.median));
-  c.mad = median_of(magnitude);
-  c.noise_floor = c.median + options.outlier_factor * 1.4826 * c.mad;
-  c.size_floor = options.size_factor / diagonal;
-  c.sigma = std::max(c.noise_floor, c.size_floor);
-  if (!(c.sigma > 0)) c.sigma = 1.0 / diagonal;  // every estimate exactly 0 and no floor: still a threshold
+  c.median = median_of(minor);
+  for (float& m : minor) m = static_cast<float>(std::abs(m - c.median));
+  c.mad = median_of(minor);
+  c.noise_floor = options.noise_factor * 1.4826 * c.mad;
+  c.bend_floor = options.bend / spacing;
+  c.sigma = std::max(c.noise_floor, c.bend_floor);
+  if (!(c.sigma > 0)) c.sigma = 1e-3 / spacing;  // every estimate exactly 0 and no floor: still a threshold
   return c;
 }
 

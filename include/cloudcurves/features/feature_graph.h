@@ -55,6 +55,10 @@ void merge_close_junctions(FeatureGraph& graph, const std::vector<Vec3f>& positi
 
 // Removes, repeatedly, branches from a free end to a junction shorter than `min_branch`, then
 // connected components shorter (in total edge length) than `min_line` (SPEC B.6, last step).
-void prune(FeatureGraph& graph, const std::vector<Vec3f>& positions, double min_line, double min_branch);
+// With `strength`, a shorter component is kept when it is at least `min_strong_line` long and
+// its mean |strength| over its edges' ends is at least `strong`: a real short crease (a small
+// facet, a notch) is strong and isolated, where the debris that pruning is for is weak.
+void prune(FeatureGraph& graph, const std::vector<Vec3f>& positions, double min_line, double min_branch,
+           const std::vector<float>* strength = nullptr, double strong = 0, double min_strong_line = 0);
 
 }  // namespace cloudcurves

@@ -3,6 +3,7 @@
 // growing, cleaning, closing open ends, sharp edges, junctions, B-spline smoothing.
 #include <cloudcurves/core/progress.h>
 #include <cloudcurves/features/feature_graph.h>
+#include <cloudcurves/features/crest_lines.h>
 #include <cloudcurves/features/feature_points.h>
 #include <cloudcurves/features/line_growing.h>
 #include <cloudcurves/index/kdtree.h>
@@ -21,15 +22,28 @@ enum class JunctionRule {
 };
 
 struct FeatureLineOptions {
-  double sigma = 0;                  // SPEC B.5 threshold, 1/length; 0: automatic (see automatic_sigma)
+  double sigma = 0;                  // SPEC B.5 threshold, 1/length, on the strength; 0: automatic
+                                     // (see automatic_sigma)
   AutomaticSigmaOptions automatic;
-  std::string axes = "xy";           // SPEC B.6: the paper's tools were thin, so X and Y only
-  double slice_spacings = 2;         // d = this x the mean spacing (SPEC B.6)
+  bool prominence = true;            // strength = curvature above its surroundings
+                                     // (feature_prominence); false: kappa itself (SPEC B.5)
+  ProminenceOptions ring;
+  std::string axes = "local";        // local: grow along each point's own line direction from
+                                     // the crest points (crest_lines.h), independent of the pose;
+                                     // letters of xyz: SPEC B.6's slabs along those world axes
+                                     // (the paper: xy, its tools were thin)
+  double slice_spacings = 2;         // d = this x the spacing (SPEC B.6)
   double max_axis_angle_deg = 60;    // SPEC B.6: pi/3
-  double min_line_spacings = 15;     // lines shorter than this x spacing are removed (SPEC B.6),
-  double min_line_fraction = 0.01;   // or than this fraction of the bounding-box diagonal
-  double min_branch_spacings = 20;   // branches from a free end to a junction shorter than this
-  double min_branch_fraction = 0.01; // (x spacing), or this fraction of the diagonal, go
+  double crest_radius_slices = 3;    // local: a crest point is the strongest across its line
+                                     // within this x d; so is the placement's window
+  double max_link_slices = 4;        // local: the longest link, x d (r_p = s_p + d when shorter)
+  double min_line_spacings = 10;     // lines shorter than this x spacing are removed (SPEC B.6),
+  double min_line_fraction = 0;      // or than this fraction of the bounding-box diagonal (0: off;
+                                     // the diagonal is not robust to stray points)
+  double min_branch_spacings = 10;   // branches from a free end to a junction shorter than this
+  double min_branch_fraction = 0;    // (x spacing), or this fraction of the diagonal, go
+  double strong_factor = 2;          // a line shorter than min_line is kept when its mean
+  double min_strong_spacings = 4;    // strength is this x sigma and it is this long (x spacing)
   double thin_radius_slices = 3;     // parallel paths closer than this x d merge into one
   double min_cycle_slices = 20;      // cycles shorter than this x d are broken (ladders between
                                      // parallel paths); scar outlines are far longer
@@ -37,7 +51,9 @@ struct FeatureLineOptions {
   bool close_open_ends = true;       // SPEC B.7.1
   double close_step_slices = 1;      // step along the end tangent: this x d
   double close_max_slices = 20;      // give up after extending this far (x d); the end stays open
-  double sharp = 0;                  // SPEC B.7.2 threshold on K(l), 1/length; 0: 2 x sigma
+  bool place_on_crease = true;       // local: move lines across onto the crease between samples
+  double sharp = 0;                  // SPEC B.7.2 threshold on K(l), 1/length; 0: sharp_factor x sigma
+  double sharp_factor = 3;
   JunctionRule junctions = JunctionRule::continue_;
   double junction_angle_deg = 35;    // how far from straight two continuing branches may bend
   double points_per_control = 4;     // SPEC B.8: line points per B-spline control point
@@ -47,7 +63,7 @@ struct FeatureLine {
   FeatureType type = FeatureType::ridge;
   bool sharp = false;                 // K(l) above the sharp threshold: drawn thick
   bool closed = false;                // a loop
-  double mean_curvature = 0;          // K(l) of SPEC B.7.2: mean |kappa| over the line's points
+  double mean_curvature = 0;          // K(l) of SPEC B.7.2: mean |strength| over the line's points
   std::vector<std::uint32_t> points;  // cloud point indices, in order (extensions included)
   std::vector<Vec3d> polyline;        // the smoothed line, evaluated (local frame)
   BSplineCurve spline;                // cubic least-squares fit, ends interpolated (local frame)
@@ -60,6 +76,7 @@ struct FeatureLineReport {
   SigmaChoice sigma_choice;            // when automatic
   std::size_t estimated_points = 0;    // points with a curvature estimate (0: collinear or degenerate)
   std::size_t ridge_points = 0, valley_points = 0;
+  std::size_t ridge_crests = 0, valley_crests = 0;  // local growing: the crest points linked
   std::size_t closed_ends = 0, open_ends = 0;  // SPEC B.7.1 results
   std::size_t junctions = 0, continued_junctions = 0;
   double seconds_growing = 0, seconds_cleaning = 0, seconds_modification = 0, seconds_smoothing = 0;
@@ -71,8 +88,8 @@ struct FeatureLines {
 };
 
 // Runs SPEC B.5-B.8 on per-point estimates. `tree` is over the cloud whose points are
-// input.positions (its nearest points snap the closing extensions); `spacing` is its mean spacing
-// (every length default is a multiple of it). An empty result (a plane, a sphere) is valid.
+// input.positions (its nearest points snap the closing extensions); `spacing` is its median
+// spacing (median_spacing: every length default is a multiple of it). An empty result (a plane, a sphere) is valid.
 // Parallel where it pays; the result does not depend on the thread count. Throws Error for bad
 // options or inputs; progress stages "growing", "cleaning", "closing", "smoothing".
 FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree, double spacing,

@@ -35,7 +35,8 @@ export async function initFeatures({ viewer, status, reportError, onLines = () =
   let timer = 0;
 
   const paramsOf = () => {
-    const axes = ['x', 'y', 'z'].filter((a) => $(`axis-${a}`).checked);
+    // local growth, or the paper's slabs along the ticked world axes
+    const axes = $('axis-local').checked ? 'local' : ['x', 'y', 'z'].filter((a) => $(`axis-${a}`).checked);
     return {
       sigma_factor: sigmaFactor(),
       neighbours: Math.round(Number($('neighbours').value)),

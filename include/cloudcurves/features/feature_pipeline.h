@@ -1,0 +1,69 @@
+#pragma once
+// Feature lines from a cloud, end to end (SPEC B.1-B.8): stray points left out, the spacing, the
+// per-point estimates and the lines. The front ends (CLI, server, benches) call this and only
+// parse, call and print. The estimates are the slow part and depend only on the
+// CurvatureOptions, so the pipeline keeps them while those stay the same.
+#include <cloudcurves/core/progress.h>
+#include <cloudcurves/estimate/curvature.h>
+#include <cloudcurves/estimate/outliers.h>
+#include <cloudcurves/features/feature_lines.h>
+#include <cloudcurves/index/kdtree.h>
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+namespace cloudcurves {
+
+struct FeatureCleaning {
+  bool remove_outliers = true;  // leave out stray points (find_outliers) before anything else
+  OutlierOptions outliers;
+};
+
+class FeaturePipeline {
+ public:
+  // `cloud` and `tree` (built over it) must outlive the pipeline and stay unchanged. Finds the
+  // stray points and the median spacing of the rest. Throws Error for a tree over another cloud,
+  // a cloud of fewer than 2 distinct points, or bad options.
+  FeaturePipeline(const Cloud& cloud, const KdTree& tree, const FeatureCleaning& cleaning = {});
+  ~FeaturePipeline();
+  FeaturePipeline(const FeaturePipeline&) = delete;
+  FeaturePipeline& operator=(const FeaturePipeline&) = delete;
+
+  const Cloud& cloud() const { return cloud_; }
+  double spacing() const { return spacing_; }    // median spacing of the kept points
+  std::size_t outliers() const { return cloud_.size() - kept_.size(); }
+  bool is_outlier(std::size_t i) const { return kept_index_[i] == kDropped; }
+
+  // The estimates of the kept points (indices of the kept cloud; see kept_to_cloud), computed on
+  // first use and again only when `options` differ from the last call's.
+  const CurvatureField& field(const CurvatureOptions& options, const ProgressFn& progress = {});
+  const std::vector<std::uint32_t>& kept_to_cloud() const { return kept_; }
+
+  // The lines; their point indices refer to cloud(). Progress: the estimate's stages (when they
+  // run), then the lines'.
+  FeatureLines extract(const CurvatureOptions& estimate, const FeatureLineOptions& lines,
+                       const ProgressFn& progress = {});
+
+  // Per point of cloud(), from the last field: kappa (feature_curvature; NaN for stray points and
+  // failed estimates) and the oriented normals (NaN likewise).
+  std::vector<float> curvature_per_point() const;
+  std::vector<Vec3f> normals_per_point() const;
+
+ private:
+  static constexpr std::uint32_t kDropped = 0xFFFFFFFFu;
+  const Cloud& cloud_;
+  const KdTree& tree_;
+  std::vector<std::uint32_t> kept_;        // kept index -> cloud index
+  std::vector<std::uint32_t> kept_index_;  // cloud index -> kept index, or kDropped
+  std::unique_ptr<Cloud> kept_cloud_;      // only when points were dropped
+  std::unique_ptr<KdTree> kept_tree_;
+  double spacing_ = 0;
+  std::optional<CurvatureOptions> field_options_;
+  std::optional<CurvatureField> field_;
+
+  const Cloud& working_cloud() const { return kept_cloud_ ? *kept_cloud_ : cloud_; }
+  const KdTree& working_tree() const { return kept_tree_ ? *kept_tree_ : tree_; }
+};
+
+}  // namespace cloudcurves

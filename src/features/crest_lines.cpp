@@ -1,0 +1,223 @@
+#include <cloudcurves/features/crest_lines.h>
+
+#include <cloudcurves/core/error.h>
+#include <cloudcurves/estimate/normals.h>
+#include <cloudcurves/index/kdtree.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <string>
+
+namespace cloudcurves {
+
+namespace {
+
+constexpr std::uint32_t kNone = 0xFFFFFFFFu;
+
+// The points of one type as a cloud of their own, with its tree, so that every query meets
+// candidates only.
+struct Subset {
+  Cloud cloud;
+  std::unique_ptr<KdTree> tree;
+  std::vector<std::uint32_t> index;  // subset -> cloud index
+};
+
+Subset make_subset(const FeatureInput& input, const std::vector<std::uint32_t>& points, const char* function) {
+  Subset s;
+  s.index = points;
+  s.cloud.points.reserve(points.size());
+  for (std::uint32_t i : points) {
+    if (i >= input.size)
+      throw Error(std::string(function) + ": point index " + std::to_string(i) + " outside the cloud (" +
+                  std::to_string(input.size) + " points)");
+    s.cloud.points.push_back(input.positions[i]);
+  }
+  if (!points.empty()) s.tree = std::make_unique<KdTree>(s.cloud);
+  return s;
+}
+
+Vec3f across_direction(const FeatureInput& in, std::size_t i) { return in.k1[i] >= -in.k2[i] ? in.d1[i] : in.d2[i]; }
+
+}  // namespace
+
+void validate(const CrestOptions& o, const char* function) {
+  const std::string f = function;
+  auto positive = [&](double v, const char* name) {
+    if (!(v > 0) || !std::isfinite(v)) throw Error(f + ": " + name + "=" + std::to_string(v) + " must be positive");
+  };
+  positive(o.slice, "slice");
+  positive(o.suppress_radius, "suppress_radius");
+  positive(o.max_link, "max_link");
+  if (!(o.max_angle_deg > 0 && o.max_angle_deg <= 90))
+    throw Error(f + ": max_angle_deg=" + std::to_string(o.max_angle_deg) + " must be in (0, 90]");
+}
+
+std::vector<std::uint32_t> crest_points(const FeatureInput& input, const std::vector<float>& strength,
+                                        const std::vector<std::uint32_t>& points, const CrestOptions& o) {
+  validate(input, "crest_points");
+  validate(o, "crest_points");
+  if (strength.size() != input.size) throw Error("crest_points: one strength per point is needed");
+  const Subset s = make_subset(input, points, "crest_points");
+  const std::size_t n = points.size();
+  std::vector<std::uint8_t> keep(n, 0);
+  // Across: within a quarter slice (half a spacing) along the line, or, farther out, more across
+  // than along; the points ahead and behind are the line's own and must not compete.
+  const float quarter = static_cast<float>(0.25 * o.slice);
+#pragma omp parallel
+  {
+    std::vector<Neighbour> found;
+#pragma omp for schedule(dynamic, 512)
+    for (std::int64_t a = 0; a < static_cast<std::int64_t>(n); ++a) {
+      const std::uint32_t i = points[a];
+      const Vec3f& t = line_direction(input, i);
+      const float own = std::abs(strength[i]);
+      s.tree->radius(input.positions[i], static_cast<float>(o.suppress_radius), found);
+      bool best = true;
+      for (const Neighbour& f : found) {
+        const std::uint32_t j = s.index[f.index];
+        if (j == i) continue;
+        const Vec3f e = input.positions[j] - input.positions[i];
+        if (t.allFinite()) {
+          const float along = std::abs(e.dot(t));
+          if (along > quarter && along > 0.3f * std::sqrt(f.dist2)) continue;  // ahead or behind
+        }
+        const float other = std::abs(strength[j]);
+        if (other > own || (other == own && j < i)) {
+          best = false;
+          break;
+        }
+      }
+      keep[a] = best;
+    }
+  }
+  std::vector<std::uint32_t> out;
+  for (std::size_t a = 0; a < n; ++a)
+    if (keep[a]) out.push_back(points[a]);
+  return out;
+}
+
+FeatureGraph link_crest_points(const FeatureInput& input, const std::vector<std::uint32_t>& crests,
+                               const CrestOptions& o) {
+  validate(input, "link_crest_points");
+  validate(o, "link_crest_points");
+  FeatureGraph out;
+  const Subset s = make_subset(input, crests, "link_crest_points");
+  const std::size_t n = crests.size();
+  if (n == 0) return out;
+  const float cos_max = static_cast<float>(std::cos(o.max_angle_deg * M_PI / 180));
+  std::vector<std::uint32_t> ahead(n, kNone), behind(n, kNone);
+#pragma omp parallel
+  {
+    std::vector<Neighbour> found;
+#pragma omp for schedule(dynamic, 512)
+    for (std::int64_t a = 0; a < static_cast<std::int64_t>(n); ++a) {
+      const std::uint32_t i = crests[a];
+      const Vec3f t = line_direction(input, i);
+      if (!t.allFinite()) continue;
+      const double reach = std::min(o.max_link, static_cast<double>(input.reach[i]) + o.slice);
+      s.tree->radius(input.positions[i], static_cast<float>(reach), found);  // nearest first
+      for (const Neighbour& f : found) {
+        const std::uint32_t j = s.index[f.index];
+        if (j == i) continue;
+        const Vec3f e = input.positions[j] - input.positions[i];
+        const float along = e.dot(t);
+        const float lateral = (e - along * t).norm();
+        if (lateral > std::abs(along)) continue;  // outside the cone around the line
+        const Vec3f tj = line_direction(input, j);
+        if (!tj.allFinite() || std::abs(tj.dot(t)) < cos_max) continue;
+        std::uint32_t& slot = along > 0 ? ahead[a] : behind[a];
+        if (slot == kNone) slot = j;
+        if (ahead[a] != kNone && behind[a] != kNone) break;
+      }
+    }
+  }
+  for (std::size_t a = 0; a < n; ++a) {
+    const std::uint32_t i = crests[a];
+    for (std::uint32_t j : {ahead[a], behind[a]})
+      if (j != kNone) out.edges.push_back({std::min(i, j), std::max(i, j)});
+  }
+  normalise(out);
+  return out;
+}
+
+namespace {
+
+// The plane of the points of `found` on one side of q: lateral offset (along u) beyond `gap` in
+// the direction `side`, and no farther than `along` ahead or behind along t.
+bool side_plane(const FeatureInput& input, const std::vector<Neighbour>& found, const Vec3d& q, const Vec3d& t,
+                const Vec3d& u, double side, double gap, double along, Vec3d& centroid, Vec3d& normal) {
+  std::vector<std::uint32_t> members;
+  for (const Neighbour& f : found) {
+    const Vec3d e = input.positions[f.index].cast<double>() - q;
+    if (side * e.dot(u) > gap && std::abs(e.dot(t)) <= along) members.push_back(f.index);
+  }
+  if (members.size() < 6) return false;
+  const LocalPlane plane = fit_local_plane(input.positions, members.data(), members.size());
+  if (plane.fit.degenerate) return false;
+  centroid = plane.centroid;
+  normal = plane.fit.normal;
+  return true;
+}
+
+}  // namespace
+
+std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree, double spacing,
+                                   const std::vector<float>& strength, const std::vector<std::uint32_t>& points,
+                                   double sigma, const std::vector<std::uint32_t>& line_points, const CrestOptions& o) {
+  validate(input, "place_on_crease");
+  validate(o, "place_on_crease");
+  if (tree.size() != input.size) throw Error("place_on_crease: the tree is over another cloud");
+  if (!(spacing > 0) || !std::isfinite(spacing)) throw Error("place_on_crease: spacing must be positive");
+  const Subset s = make_subset(input, points, "place_on_crease");
+  std::vector<Vec3d> out(line_points.size());
+  const float half = static_cast<float>(0.5 * o.slice);
+  const double min_dihedral_cos = std::cos(10 * M_PI / 180);
+  const double gap = 1.5 * spacing, max_move = 3 * spacing;
+  std::vector<Neighbour> found;
+  for (std::size_t k = 0; k < line_points.size(); ++k) {
+    const std::uint32_t i = line_points[k];
+    out[k] = input.positions[i].cast<double>();
+    if (points.empty() || !std::binary_search(points.begin(), points.end(), i)) continue;
+    const Vec3f t = line_direction(input, i), u = across_direction(input, i);
+    if (!t.allFinite() || !u.allFinite()) continue;
+    // First the middle of the band: the strength-weighted mean offset across the line.
+    s.tree->radius(input.positions[i], static_cast<float>(o.suppress_radius), found);
+    double sum = 0, weight = 0;
+    for (const Neighbour& f : found) {
+      const std::uint32_t j = s.index[f.index];
+      const Vec3f e = input.positions[j] - input.positions[i];
+      if (std::abs(e.dot(t)) > half) continue;
+      const double w = std::abs(strength[j]) - sigma;
+      if (!(w > 0)) continue;
+      sum += w * e.dot(u);
+      weight += w;
+    }
+    if (weight > 0) out[k] += (sum / weight) * u.cast<double>();
+    // Then, where two faces meet at an angle, onto the line where the planes fitted to either
+    // side (leaving out the rounded band in between) intersect: the crease itself, between the
+    // samples. Twice, as the first split may have been off the crease.
+    const Vec3d td = t.cast<double>(), ud = u.cast<double>();
+    Vec3d q = out[k];
+    for (int round = 0; round < 2; ++round) {
+      tree.radius(q.cast<float>(), static_cast<float>(o.suppress_radius), found);
+      Vec3d ca, na, cb, nb;
+      if (!side_plane(input, found, q, td, ud, 1, gap, o.slice * 2, ca, na) ||
+          !side_plane(input, found, q, td, ud, -1, gap, o.slice * 2, cb, nb))
+        break;
+      const double c = na.dot(nb);
+      if (std::abs(c) > min_dihedral_cos) break;  // no crease here: a rounded ridge stays as it is
+      // The point of both planes nearest to q: q - [na nb] G^-1 r with G the Gram matrix.
+      const double ra = na.dot(q - ca), rb = nb.dot(q - cb);
+      const double det = 1 - c * c;
+      const double la = (ra - c * rb) / det, lb = (rb - c * ra) / det;
+      const Vec3d x = q - la * na - lb * nb;
+      if (!x.allFinite() || (x - out[k]).norm() > max_move) break;
+      q = x;
+    }
+    out[k] = q;
+  }
+  return out;
+}
+
+}  // namespace cloudcurves
