@@ -1,0 +1,260 @@
+// Feature lines on shapes and conditions the method was not tuned on: a toothed gear (creases of
+// both kinds between flat and curved faces), a plain cylinder (no lines), a thin lens and a thin
+// sheet (orientation across a sharp rim), any pose, and stray points. The ground truth of the
+// gear is its mesh's sharp edges, as in the crease benchmark.
+#include <cloudcurves/features/feature_pipeline.h>
+#include <cloudcurves/sample/analytic.h>
+#include <cloudcurves/sample/mesh_sampler.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <random>
+
+#include "support/crease_truth.h"
+
+using namespace cloudcurves;
+
+namespace {
+
+// A spur gear: `teeth` trapezoid teeth on a root circle (each root arc in 4 facets, so the root
+// reads as a cylinder), extruded over z in [-half_height, half_height], caps fanned from the axis.
+TriangleMesh gear_mesh(int teeth = 16, double root = 20, double tooth = 3, double half_height = 5) {
+  std::vector<Eigen::Vector2d> profile;
+  const double period = 2 * M_PI / teeth;
+  for (int i = 0; i < teeth; ++i) {
+    const double a0 = i * period;
+    for (int k = 0; k < 4; ++k) {  // root arc over 0.5 of the period
+      const double a = a0 + 0.5 * period * k / 4;
+      profile.emplace_back(root * std::cos(a), root * std::sin(a));
+    }
+    const double flank0 = a0 + 0.5 * period, tip0 = a0 + 0.6 * period, tip1 = a0 + 0.9 * period;
+    profile.emplace_back(root * std::cos(flank0), root * std::sin(flank0));
+    for (double a : {tip0, 0.5 * (tip0 + tip1), tip1}) profile.emplace_back((root + tooth) * std::cos(a), (root + tooth) * std::sin(a));
+    profile.emplace_back(root * std::cos(a0 + period - 1e-9), root * std::sin(a0 + period - 1e-9));
+  }
+  TriangleMesh m;
+  const auto n = static_cast<std::uint32_t>(profile.size());
+  for (double z : {-half_height, half_height})
+    for (const auto& p : profile) m.vertices.emplace_back(p.x(), p.y(), z);
+  const std::uint32_t bottom_centre = 2 * n, top_centre = 2 * n + 1;
+  m.vertices.emplace_back(0, 0, -half_height);
+  m.vertices.emplace_back(0, 0, half_height);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    const std::uint32_t k1 = (k + 1) % n;
+    m.triangles.push_back({k, k1, n + k1});
+    m.triangles.push_back({k, n + k1, n + k});
+    m.triangles.push_back({top_centre, n + k, n + k1});
+    m.triangles.push_back({bottom_centre, k1, k});
+  }
+  return m;
+}
+
+// A biconvex lens: two spherical caps of radius `sphere`, `half_thickness` high each, meeting in
+// a sharp rim (an edge angle of about 56 degrees for the defaults).
+TriangleMesh lens_mesh(double sphere = 50, double half_thickness = 6, int rings = 40, int sectors = 160) {
+  TriangleMesh m;
+  const double rim = std::sqrt(2 * sphere * half_thickness - half_thickness * half_thickness);
+  const double max_polar = std::asin(rim / sphere);
+  // Shared rim vertices, then each cap's rings inwards and its pole.
+  auto cap_point = [&](double polar, double azimuth, int side) {
+    const double r = sphere * std::sin(polar);
+    const double z = side * (sphere * std::cos(polar) - (sphere - half_thickness));
+    return Vec3d(r * std::cos(azimuth), r * std::sin(azimuth), z);
+  };
+  for (int s = 0; s < sectors; ++s) m.vertices.push_back(cap_point(max_polar, 2 * M_PI * s / sectors, 1));
+  for (int side : {1, -1}) {
+    std::vector<std::uint32_t> previous(sectors);
+    for (int s = 0; s < sectors; ++s) previous[s] = static_cast<std::uint32_t>(s);
+    for (int ring = rings - 1; ring >= 1; --ring) {
+      std::vector<std::uint32_t> current(sectors);
+      for (int s = 0; s < sectors; ++s) {
+        current[s] = static_cast<std::uint32_t>(m.vertices.size());
+        m.vertices.push_back(cap_point(max_polar * ring / rings, 2 * M_PI * s / sectors, side));
+      }
+      for (int s = 0; s < sectors; ++s) {
+        const int s1 = (s + 1) % sectors;
+        if (side > 0) {
+          m.triangles.push_back({previous[s], previous[s1], current[s1]});
+          m.triangles.push_back({previous[s], current[s1], current[s]});
+        } else {
+          m.triangles.push_back({previous[s], current[s1], previous[s1]});
+          m.triangles.push_back({previous[s], current[s], current[s1]});
+        }
+      }
+      previous = current;
+    }
+    const auto pole = static_cast<std::uint32_t>(m.vertices.size());
+    m.vertices.emplace_back(0, 0, side * half_thickness);
+    for (int s = 0; s < sectors; ++s) {
+      const int s1 = (s + 1) % sectors;
+      if (side > 0) {
+        m.triangles.push_back({previous[s], previous[s1], pole});
+      } else {
+        m.triangles.push_back({previous[s], pole, previous[s1]});
+      }
+    }
+  }
+  return m;
+}
+
+Cloud sampled_mesh(const TriangleMesh& mesh, std::size_t n, std::uint64_t seed, bool normals = false) {
+  sample::SampleOptions o;
+  o.points = n;
+  o.seed = seed;
+  o.normals = normals;
+  return sample::sample_mesh(mesh, o);
+}
+
+struct Run {
+  FeatureLines lines;
+  double spacing = 0;
+  std::size_t outliers = 0;
+  Vec3d origin = Vec3d::Zero();
+};
+
+Run extract(Cloud cloud, const FeatureLineOptions& options = {}) {
+  Run r;
+  const KdTree tree = index_cloud(cloud);
+  FeaturePipeline pipeline(cloud, tree);
+  r.lines = pipeline.extract(CurvatureOptions{}, options);
+  r.spacing = pipeline.spacing();
+  r.outliers = pipeline.outliers();
+  r.origin = cloud.origin;
+  return r;
+}
+
+// Line samples of two runs (the second mapped back by `back`) scored against each other.
+test::LineScore agreement(const Run& a, const Run& b, const std::function<Vec3d(const Vec3d&)>& back, double tolerance) {
+  std::vector<std::vector<Vec3d>> mapped = test::polylines(b.lines, b.origin);
+  for (auto& line : mapped)
+    for (Vec3d& p : line) p = back(p);
+  const double step = 0.25 * tolerance;
+  return test::score_points(test::densify(mapped, step), test::densify(test::polylines(a.lines, a.origin), step), tolerance);
+}
+
+}  // namespace
+
+TEST(GearLines, ToothEdgesAndRootsFoundAsRidgesAndValleys) {
+  const TriangleMesh gear = gear_mesh();
+  const std::vector<test::Crease> creases = test::mesh_creases(gear);
+  ASSERT_GT(creases.size(), 100u);
+  const Run r = extract(sampled_mesh(gear, 60000, 7));
+  const double tolerance = 1.5 * r.spacing, step = 0.25 * r.spacing;
+  for (int type : {static_cast<int>(FeatureType::ridge), static_cast<int>(FeatureType::valley)}) {
+    const test::LineScore s = test::score_points(test::densify(test::polylines(r.lines, r.origin, type), step),
+                                                 test::densify(test::crease_polylines(creases, type), step), tolerance);
+    SCOPED_TRACE(::testing::Message() << (type == 0 ? "ridges" : "valleys") << " spacing " << r.spacing);
+    EXPECT_GE(s.recall, 0.85) << s.recall;
+    EXPECT_GE(s.precision, 0.85) << s.precision;
+  }
+}
+
+TEST(GearLines, LinesLieOnTheCreaseBetweenTheSamples) {
+  const TriangleMesh gear = gear_mesh();
+  const Run r = extract(sampled_mesh(gear, 60000, 8));
+  const std::vector<Vec3d> truth = test::densify(test::crease_polylines(test::mesh_creases(gear)), 0.05 * r.spacing);
+  Cloud c;
+  for (const Vec3d& p : truth) c.points.push_back(p.cast<float>());
+  const KdTree tree(c);
+  // Away from the corners (within 3 spacings of another crease the plane fits see three faces).
+  std::vector<double> distance;
+  for (const Vec3d& p : test::densify(test::polylines(r.lines, r.origin), 0.25 * r.spacing)) {
+    const double d = std::sqrt(tree.knn(p.cast<float>(), 1)[0].dist2);
+    if (d < 2 * r.spacing) distance.push_back(d);
+  }
+  ASSERT_GT(distance.size(), 1000u);
+  std::sort(distance.begin(), distance.end());
+  EXPECT_LT(distance[distance.size() / 2], 0.25 * r.spacing);
+}
+
+TEST(CylinderLines, ACylinderAloneGivesNoLines) {
+  sample::SampleOptions o;
+  o.points = 30000;
+  o.seed = 9;
+  const Run r = extract(sample::sample_cylinder(5, 30, o));
+  // Its open ends are boundaries, not creases: nothing farther than 3 spacings from them.
+  for (const auto& line : test::polylines(r.lines, r.origin))
+    for (const Vec3d& p : line) EXPECT_GT(std::abs(p.z()), 15 - 3 * r.spacing) << p.transpose();
+}
+
+TEST(ThinShapes, LensNormalsPointOutOnBothFaces) {
+  const Cloud lens = sampled_mesh(lens_mesh(), 60000, 10, /*normals=*/true);
+  Cloud c = lens;
+  const KdTree tree = index_cloud(c);
+  FeaturePipeline pipeline(c, tree);
+  const CurvatureField& f = pipeline.field(CurvatureOptions{});
+  for (int side : {1, -1}) {
+    std::size_t total = 0, outward = 0;
+    for (std::size_t k = 0; k < f.size(); ++k) {
+      const std::size_t i = pipeline.kept_to_cloud()[k];
+      if (side * c.points[i].z() < 1) continue;  // a face, not the rim
+      ++total;
+      outward += f.normals[k].dot(c.normals[i]) > 0;
+    }
+    SCOPED_TRACE(side > 0 ? "top" : "bottom");
+    ASSERT_GT(total, 10000u);
+    EXPECT_GE(static_cast<double>(outward), 0.99 * static_cast<double>(total));
+  }
+}
+
+TEST(ThinShapes, SheetFourSpacingsThickHasOutwardNormals) {
+  sample::SampleOptions o;
+  o.points = 40000;
+  o.seed = 11;
+  o.normals = true;
+  Cloud sheet = sample::sample_box(Vec3d(40, 30, 0.5), o);
+  const KdTree tree = index_cloud(sheet);
+  FeaturePipeline pipeline(sheet, tree);
+  ASSERT_LT(0.5 / pipeline.spacing(), 5.0);  // the sheet is a few spacings thick
+  const CurvatureField& f = pipeline.field(CurvatureOptions{});
+  std::size_t outward = 0;
+  for (std::size_t k = 0; k < f.size(); ++k) outward += f.normals[k].dot(sheet.normals[pipeline.kept_to_cloud()[k]]) > 0;
+  EXPECT_GE(static_cast<double>(outward), 0.99 * static_cast<double>(f.size()));
+}
+
+TEST(Pose, LinesOfARotatedCloudAreTheRotatedLines) {
+  const TriangleMesh gear = gear_mesh();
+  const Cloud base = sampled_mesh(gear, 40000, 12);
+  const Run original = extract(base);
+  ASSERT_GT(original.lines.lines.size(), 20u);
+  std::mt19937_64 random(5);
+  std::normal_distribution<double> normal;
+  for (int trial = 0; trial < 3; ++trial) {
+    const Eigen::Quaterniond q = Eigen::Quaterniond(normal(random), normal(random), normal(random), normal(random)).normalized();
+    const Eigen::Matrix3d rot = q.toRotationMatrix();
+    const Vec3d shift(normal(random) * 30, normal(random) * 30, normal(random) * 30);
+    Cloud moved = base;
+    for (Vec3f& p : moved.points) p = (rot * (base.origin + p.cast<double>()) + shift).cast<float>();
+    const Run rotated = extract(moved);
+    const test::LineScore s = agreement(original, rotated, [&](const Vec3d& p) { return Vec3d(rot.transpose() * (p - shift)); },
+                                        0.5 * original.spacing);
+    SCOPED_TRACE(trial);
+    EXPECT_GE(s.f1(), 0.95) << s.precision << " " << s.recall;
+  }
+}
+
+TEST(StrayPoints, OneFarPointOrAFewChangeNoLine) {
+  const TriangleMesh gear = gear_mesh();
+  const Cloud base = sampled_mesh(gear, 40000, 13);
+  const Run clean = extract(base);
+  auto identity = [](const Vec3d& p) { return p; };
+  // One point 10, 10^4 or 10^7 times the part's size away: left out, the same lines, and no
+  // length derived from the cloud (spacing, slices, radii) moves, so time and memory stay put.
+  for (double far : {10.0, 1e4, 1e7}) {
+    Cloud with = base;
+    with.points.push_back(Vec3f(static_cast<float>(46 * far), 0, 0));
+    const Run r = extract(with);
+    SCOPED_TRACE(far);
+    EXPECT_EQ(r.outliers, 1u);
+    EXPECT_DOUBLE_EQ(r.spacing, clean.spacing);
+    EXPECT_GE(agreement(clean, r, identity, 0.5 * clean.spacing).f1(), 0.98);
+  }
+  // 0.1% of the points scattered through the part's box and around it.
+  Cloud with = base;
+  std::mt19937_64 random(6);
+  std::uniform_real_distribution<float> u(-30, 30);
+  for (std::size_t k = 0; k < base.size() / 1000; ++k) with.points.push_back(Vec3f(u(random), u(random), u(random) / 3));
+  const Run r = extract(with);
+  EXPECT_GE(agreement(clean, r, identity, 0.5 * clean.spacing).f1(), 0.98) << r.outliers << " left out";
+}
