@@ -173,6 +173,7 @@ StoneTool knap(const KnappingPlan& plan, std::uint64_t seed, int scars_per_face)
         break;
       }
     }
+    std::vector<Vec3d> impacts;  // of this face's face scars, for plan.face_spacing
     for (int k = 0; k < n_face; ++k) {
       for (int attempt = 0; attempt < 30; ++attempt) {
         const double r = rng.uniform(plan.face_reach.lo, plan.face_reach.hi), alpha = 2 * M_PI * rng.uniform();
@@ -185,8 +186,12 @@ StoneTool knap(const KnappingPlan& plan, std::uint64_t seed, int scars_per_face)
         s.radius = radius;
         s.face = face;
         s.margin = false;
-        if (!thick_enough(cols, tool.scars, s)) continue;
+        const bool crowded = std::any_of(impacts.begin(), impacts.end(), [&](const Vec3d& q) {
+          return (q - t).squaredNorm() < plan.face_spacing * plan.face_spacing;
+        });
+        if (crowded || !thick_enough(cols, tool.scars, s)) continue;
         tool.scars.push_back(s);
+        impacts.push_back(t);
         break;
       }
     }
@@ -214,21 +219,23 @@ StoneTool knap(const KnappingPlan& plan, std::uint64_t seed, int scars_per_face)
         areas[i] = visible_area(tool, i, 6000, 1000 + i + 100000 * round);
   }
   const std::size_t before_repair = tool.scars.size();
-  // Close gaps in the edge: while some stretch of the blank's outline lies outside every ball,
-  // add a margin scar at its middle (on the face with fewer margin scars), at most max_repairs times. These
-  // may be small (at the tip): they are dropped only below a quarter of the minimum facet area.
+  // Close gaps in the edge: while some stretch of the blank's outline lies outside every ball
+  // (with repair_each_face: outside every ball of one face), add a margin scar at its middle (on
+  // the face lacking one there, else the face with fewer margin scars), at most max_repairs times.
+  // These may be small (at the tip): they are dropped only below a quarter of the minimum facet
+  // area. covered_from(m, face): is m inside a ball struck from `face` (0: from either)?
+  auto covered_from = [&](const Vec3d& m, int face) {
+    for (const StoneScar& sc : tool.scars)
+      if ((face == 0 || sc.face == face) && inside_ball(sc, m)) return true;
+    return false;
+  };
+  auto covered = [&](const Vec3d& m) {
+    return plan.repair_each_face ? covered_from(m, 1) && covered_from(m, -1) : covered_from(m, 0);
+  };
   auto uncovered_run = [&](double& mid_length) {
     const int samples = 1440;
     std::vector<char> cov(samples);
-    for (int k = 0; k < samples; ++k) {
-      const Vec3d m = equator(phi_at(perimeter * k / samples));
-      cov[k] = 0;
-      for (const StoneScar& sc : tool.scars)
-        if (inside_ball(sc, m)) {
-          cov[k] = 1;
-          break;
-        }
-    }
+    for (int k = 0; k < samples; ++k) cov[k] = covered(equator(phi_at(perimeter * k / samples)));
     int best_len = 0, best_start = 0;
     for (int k = 0; k < samples; ++k) {
       if (cov[k] || !cov[(k + samples - 1) % samples]) continue;  // k starts an uncovered run
@@ -245,9 +252,11 @@ StoneTool knap(const KnappingPlan& plan, std::uint64_t seed, int scars_per_face)
     if (uncovered_run(mid) == 0) break;
     int front = 0;
     for (const StoneScar& sc : tool.scars) front += sc.margin ? sc.face : 0;
-    const int face = front > 0 ? -1 : 1;
+    int face = front > 0 ? -1 : 1;
+    const Vec3d gap = equator(phi_at(mid));
+    if (plan.repair_each_face && covered_from(gap, 1) != covered_from(gap, -1)) face = covered_from(gap, 1) ? -1 : 1;
     for (int attempt = 0; attempt < 30; ++attempt) {
-      const Vec3d m = equator(phi_at(mid));
+      const Vec3d m = gap;
       const Vec3d n = blank.normal(m);
       const double radius = rng.uniform(plan.repair_radius.lo, plan.repair_radius.hi);
       const double depth = rng.uniform(plan.repair_depth.lo, plan.repair_depth.hi);

@@ -28,10 +28,14 @@ struct KnappingPlan {
   // Face scars: where on the face (the sine of the blank parameter's angle from the face's pole),
   // ball radius and depth (mm).
   Range face_reach{0.1, 0.6}, face_radius{35, 60}, face_depth{1.0, 2.5};
+  double face_spacing = 0;  // mm, least distance between the impact points of one face's face scars
   double min_visible_area = 40;  // mm^2: scars showing less are dropped, least visible first
   // Outline repair (where the outline is still the blank's rounded margin): at most max_repairs
-  // margin scars with these radii and depths, the elevation of margin_elevation_deg.
+  // margin scars with these radii and depths, the elevation of margin_elevation_deg. With
+  // repair_each_face, an outline point needs a ball from each face (else one from either), and
+  // the repair goes on the face that lacks one there.
   int max_repairs = 6;
+  bool repair_each_face = false;
   Range repair_radius{45, 60}, repair_depth{3.5, 4.5};
 };
 

@@ -3,7 +3,8 @@
 // convex tapered ellipsoid (the blank) minus a union of balls (the flake scars), so its surface is
 // the blank's surface outside every ball (cortex) plus each ball's sphere inside the blank and
 // outside the other balls (concave scars). The ridges are exactly the curves where two of these
-// pieces meet: circle arcs between two scars, and scar rims on the blank.
+// pieces meet: circle arcs between two scars, and scar rims on the blank. make_stone_tool makes
+// the handaxe; make_biface (biface.h) a thin biface, the same kind of solid.
 #include <cloudcurves/core/cloud.h>
 #include <cloudcurves/sample/options.h>
 
