@@ -191,8 +191,9 @@ std::vector<ProposalCell> scar_cells(const StoneTool& tool, const std::vector<Ve
 
 }  // namespace
 
-Cloud sample_stone_tool(const StoneTool& tool, const SampleOptions& options) {
-  const char* fn = "sample_stone_tool";
+namespace {
+
+Cloud sample_stone(const StoneTool& tool, const SampleOptions& options, const char* fn, std::vector<Vec3d>* exact) {
   validate(options, fn);
   const std::size_t ns = tool.scars.size();
   std::vector<Vec3d> e1(ns), e2(ns);
@@ -265,7 +266,19 @@ Cloud sample_stone_tool(const StoneTool& tool, const SampleOptions& options) {
           return out;
         }
       },
-      "primitive");
+      "primitive", exact);
+}
+
+}  // namespace
+
+Cloud sample_stone_tool(const StoneTool& tool, const SampleOptions& options) {
+  return sample_stone(tool, options, "sample_stone_tool", nullptr);
+}
+
+StoneSamples sample_stone_tool_with_exact(const StoneTool& tool, const SampleOptions& options) {
+  StoneSamples out;
+  out.cloud = sample_stone(tool, options, "sample_stone_tool_with_exact", &out.exact);
+  return out;
 }
 
 // ---------------------------------------------------------------------------------------------

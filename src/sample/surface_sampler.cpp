@@ -45,15 +45,17 @@ void draw_samples(const SampleOptions& options, const char* function, const Samp
 }
 
 Cloud sample_surface(const SampleOptions& options, const char* function, const SampleDraw& draw,
-                     const char* primitive_field) {
+                     const char* primitive_field, std::vector<Vec3d>* exact) {
   validate(options, function);
   Cloud cloud;
   const std::size_t n = options.points;
   cloud.points.resize(n);
   if (options.normals) cloud.normals.resize(n);
   std::vector<float> primitive(primitive_field ? n : 0);
+  if (exact) exact->assign(n, Vec3d::Zero());
   draw_samples(options, function, draw, [&](std::size_t i, const SurfaceSample& s, double offset) {
     cloud.points[i] = (s.point + offset * s.normal).cast<float>();
+    if (exact) (*exact)[i] = s.point;
     if (options.normals) cloud.normals[i] = s.normal.cast<float>();
     if (primitive_field) primitive[i] = static_cast<float>(s.primitive);
   });

@@ -92,6 +92,14 @@ StoneTool make_stone_tool(std::uint64_t seed = 1, int scars_per_face = 16);
 // Field "primitive" holds kBlank or the scar index. Throws Error for bad options.
 Cloud sample_stone_tool(const StoneTool& tool, const SampleOptions& options = {});
 
+// The same cloud with every point's exact (double) position before noise and float rounding:
+// ground truth for tests (on the surface to rounding, 1e-13 mm, where the cloud has 1e-5).
+struct StoneSamples {
+  Cloud cloud;
+  std::vector<Vec3d> exact;
+};
+StoneSamples sample_stone_tool_with_exact(const StoneTool& tool, const SampleOptions& options = {});
+
 // A ground-truth ridge: where primitives a < b meet on the final surface.
 struct StoneRidge {
   std::vector<Vec3d> points;  // spaced at most `step`; a closed ridge repeats its first point last

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <functional>
+#include <vector>
 
 namespace cloudcurves::sample {
 
@@ -40,8 +41,10 @@ void draw_samples(const SampleOptions& options, const char* function, const Samp
 
 // draw_samples into a Cloud: points (float32, origin zero) moved by the noise, normals if asked,
 // and, when `primitive_field` is not null, a field of that name holding each sample's primitive.
+// When `exact` is not null it receives every sample's surface point in double, before noise and
+// float rounding (ground truth for tests).
 Cloud sample_surface(const SampleOptions& options, const char* function, const SampleDraw& draw,
-                     const char* primitive_field = nullptr);
+                     const char* primitive_field = nullptr, std::vector<Vec3d>* exact = nullptr);
 
 // A stratified proposal for surfaces parametrised by unit directions (star-shaped surfaces, the
 // stone tool's blank): the sphere is cut into equal-area cells (bands in z times azimuth sectors),
