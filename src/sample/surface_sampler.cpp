@@ -33,7 +33,9 @@ void draw_samples(const SampleOptions& options, const char* function, const Samp
       const std::size_t end = std::min(n, begin + kSampleBlock);
       for (std::size_t i = begin; i < end; ++i) {
         const SurfaceSample s = draw(rng);
-        const double d = rng.symmetric();
+        const double u = rng.uniform();  // one uniform for either model: the stream stays the same
+        const double d = options.noise_model == NoiseModel::gaussian ? normal_quantile(u > 0 ? u : 0x1p-54)  // finite
+                                                                     : 2.0 * u - 1.0;
         sink(i, s, options.noise * d);
       }
     } catch (...) {

@@ -34,8 +34,9 @@ using SampleSink = std::function<void(std::size_t index, const SurfaceSample& sa
 inline constexpr std::size_t kSampleBlock = 4096;
 
 // Validates `options` (errors name `function`) and calls sink for indices 0..points-1. Block b
-// uses Rng(seed, b); after each draw one more uniform gives d, so clouds that differ only in
-// noise have the same underlying surface points.
+// uses Rng(seed, b); after each draw one more uniform gives d (2u - 1, or the normal quantile of
+// u for NoiseModel::gaussian), so clouds that differ only in noise or its model have the same
+// underlying surface points.
 void draw_samples(const SampleOptions& options, const char* function, const SampleDraw& draw,
                   const SampleSink& sink);
 
