@@ -11,6 +11,8 @@
 
 #include <cmath>
 
+#include "support/ridge_score.h"
+
 using namespace cloudcurves;
 
 namespace {
@@ -33,30 +35,18 @@ Extracted extract(Cloud cloud, const FeatureLineOptions& options = {}) {
   return e;
 }
 
-struct Score {
-  double recall = 0, precision = 0;
-};
+using Score = test::RidgeScore;
 
-// Recall: the fraction of ground-truth ridge points (every 0.5 mm) within `tolerance` of an
-// extracted ridge line; precision: the fraction of extracted line points (the smoothed
-// polylines) within `tolerance` of a ground-truth ridge.
+// The extracted ridge lines (the smoothed polylines, world coordinates) against `truth`: recall
+// and precision as tests/support/ridge_score.h defines them.
 Score score(const Extracted& e, const std::vector<std::vector<Vec3d>>& truth, double tolerance) {
-  Cloud line_cloud, truth_cloud;
-  for (const auto& l : e.lines.lines)
-    if (l.type == FeatureType::ridge)
-      for (const Vec3d& p : l.polyline) line_cloud.points.push_back((p + e.cloud.origin).cast<float>());
-  for (const auto& r : truth)
-    for (const Vec3d& p : r) truth_cloud.points.push_back(p.cast<float>());
-  Score s;
-  if (line_cloud.empty() || truth_cloud.empty()) return s;
-  const KdTree lines(line_cloud), ridges(truth_cloud);
-  std::size_t hit = 0;
-  for (const Vec3f& p : truth_cloud.points) hit += std::sqrt(lines.knn(p, 1)[0].dist2) <= tolerance;
-  s.recall = static_cast<double>(hit) / static_cast<double>(truth_cloud.size());
-  hit = 0;
-  for (const Vec3f& p : line_cloud.points) hit += std::sqrt(ridges.knn(p, 1)[0].dist2) <= tolerance;
-  s.precision = static_cast<double>(hit) / static_cast<double>(line_cloud.size());
-  return s;
+  std::vector<std::vector<Vec3d>> ridges;
+  for (const auto& l : e.lines.lines) {
+    if (l.type != FeatureType::ridge) continue;
+    ridges.emplace_back();
+    for (const Vec3d& p : l.polyline) ridges.back().push_back(p + e.cloud.origin);
+  }
+  return test::ridge_recall_precision(ridges, truth, tolerance);
 }
 
 }  // namespace
