@@ -271,6 +271,41 @@ TEST(SampleAnalytic, NoiseIsBoundedWithTheUniformVarianceAndMovesAlongTheNormal)
   EXPECT_NEAR(var, r * r / 3, 0.02 * r * r / 3);
 }
 
+TEST(SampleAnalytic, GaussianNoiseHasItsSigmaAndKeepsTheSurfacePoints) {
+  const std::size_t n = 200000;
+  const double sigma = 0.05, radius = 2;
+  SampleOptions o = opts(n, 9, sigma);
+  o.noise_model = NoiseModel::gaussian;
+  const Cloud gauss = sample_sphere(radius, o);
+  const Cloud uniform = sample_sphere(radius, opts(n, 9, sigma));
+  double sum = 0, sum2 = 0;
+  std::size_t beyond2 = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = gauss.world(i).norm() - radius;
+    sum += d;
+    sum2 += d * d;
+    beyond2 += std::abs(d) > 2 * sigma;
+    // The same surface point under either model: the same normal.
+    EXPECT_EQ(gauss.normals[i], uniform.normals[i]);
+  }
+  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(mean, 0, 5 * sigma / std::sqrt(n));
+  EXPECT_NEAR(sd, sigma, 0.01 * sigma);       // the estimate's own sd: 0.16%
+  expect_fraction(beyond2, n, 0.0455003, 5);  // 2 (1 - Phi(2))
+}
+
+TEST(SampleAnalytic, NormalQuantileIsExact) {
+  EXPECT_EQ(normal_quantile(0.5), 0);
+  EXPECT_NEAR(normal_quantile(0.975), 1.9599639845400536, 1e-14);
+  EXPECT_NEAR(normal_quantile(0.8413447460685429), 1, 1e-13);
+  EXPECT_NEAR(normal_quantile(1e-10), -6.361340902404056, 1e-12);
+  EXPECT_NEAR(normal_quantile(0x1p-54), -8.292361075813595, 1e-12);
+  // Symmetric where 1 - p is exact.
+  for (double p : {0x1p-40, 0x1p-20, 0.125, 0.375}) EXPECT_EQ(normal_quantile(1 - p), -normal_quantile(p)) << p;
+  EXPECT_EQ(normal_quantile(0), -HUGE_VAL);
+  EXPECT_EQ(normal_quantile(1), HUGE_VAL);
+}
+
 TEST(SampleAnalytic, SphereAndTorusAreAreaUniform) {
   const std::size_t n = 200000;
   {
