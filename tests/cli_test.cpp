@@ -1,14 +1,17 @@
 // The command-line program end to end: exit codes, output, no partial files.
 #include <cloudcurves/io/cloud_io.h>
+#include <cloudcurves/io/polyline_io.h>
 #include <gtest/gtest.h>
 
 #include "support/cli_run.h"
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -123,6 +126,33 @@ TEST_F(Cli, SampleWritesTheRequestedNumberOfPoints) {
   }
   EXPECT_EQ(run_cli("sample cube -o " + path("x.ply")).code, 2);
   EXPECT_EQ(run_cli("sample patch -n 0 -o " + path("x.ply")).code, 2);
+}
+
+TEST_F(Cli, SampleStoneFamiliesAndTheirExactRidges) {
+  // The default family is the handaxe, byte for byte.
+  ASSERT_EQ(run_cli("-q sample stone -n 3000 --seed 4 -o " + path("default.xyz")).code, 0);
+  ASSERT_EQ(run_cli("-q sample stone --family handaxe -n 3000 --seed 4 -o " + path("handaxe.xyz")).code, 0);
+  auto text = [&](const std::string& name) {
+    std::ifstream in(path(name));
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(text("default.xyz"), text("handaxe.xyz"));
+  const CliRun r = run_cli("sample stone --family biface -n 5000 --noise 0.05 --noise-model gaussian --ridges " +
+                           path("ridges.obj") + " -o " + path("biface.ply"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("(stone biface)"), std::string::npos) << r.out;
+  const cloudcurves::Cloud biface = cloudcurves::read_cloud(path("biface.ply")).cloud;
+  EXPECT_EQ(biface.size(), 5000u);
+  double zmax = 0;
+  for (const auto& p : biface.points) zmax = std::max(zmax, static_cast<double>(std::abs(p.z())));
+  EXPECT_LT(zmax, 7.5);  // thin: the handaxe reaches 12.5
+  EXPECT_GT(cloudcurves::read_polylines(path("ridges.obj")).size(), 200u);
+  // --family and --ridges belong to SHAPE stone; unknown families and noise models are refused.
+  EXPECT_EQ(run_cli("sample patch --family biface -o " + path("x.ply")).code, 2);
+  EXPECT_EQ(run_cli("sample patch --family handaxe -o " + path("x.ply")).code, 2);
+  EXPECT_EQ(run_cli("sample last --ridges " + path("r.obj") + " -o " + path("x.ply")).code, 2);
+  EXPECT_EQ(run_cli("sample stone --family blade -o " + path("x.ply")).code, 2);
+  EXPECT_EQ(run_cli("sample stone --noise-model laplace -o " + path("x.ply")).code, 2);
 }
 
 namespace {
