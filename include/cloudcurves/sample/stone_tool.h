@@ -3,7 +3,8 @@
 // convex tapered ellipsoid (the blank) minus a union of balls (the flake scars), so its surface is
 // the blank's surface outside every ball (cortex) plus each ball's sphere inside the blank and
 // outside the other balls (concave scars). The ridges are exactly the curves where two of these
-// pieces meet: circle arcs between two scars, and scar rims on the blank.
+// pieces meet: circle arcs between two scars, and scar rims on the blank. make_stone_tool makes
+// the handaxe; make_biface (biface.h) a thin biface, the same kind of solid.
 #include <cloudcurves/core/cloud.h>
 #include <cloudcurves/sample/options.h>
 
@@ -90,6 +91,14 @@ StoneTool make_stone_tool(std::uint64_t seed = 1, int scars_per_face = 16);
 // draw is kept only if it lies on the final surface, so the density is uniform over all pieces.
 // Field "primitive" holds kBlank or the scar index. Throws Error for bad options.
 Cloud sample_stone_tool(const StoneTool& tool, const SampleOptions& options = {});
+
+// The same cloud with every point's exact (double) position before noise and float rounding:
+// ground truth for tests (on the surface to rounding, 1e-13 mm, where the cloud has 1e-5).
+struct StoneSamples {
+  Cloud cloud;
+  std::vector<Vec3d> exact;
+};
+StoneSamples sample_stone_tool_with_exact(const StoneTool& tool, const SampleOptions& options = {});
 
 // A ground-truth ridge: where primitives a < b meet on the final surface.
 struct StoneRidge {

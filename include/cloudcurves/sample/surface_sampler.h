@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <functional>
+#include <vector>
 
 namespace cloudcurves::sample {
 
@@ -33,15 +34,18 @@ using SampleSink = std::function<void(std::size_t index, const SurfaceSample& sa
 inline constexpr std::size_t kSampleBlock = 4096;
 
 // Validates `options` (errors name `function`) and calls sink for indices 0..points-1. Block b
-// uses Rng(seed, b); after each draw one more uniform gives d, so clouds that differ only in
-// noise have the same underlying surface points.
+// uses Rng(seed, b); after each draw one more uniform gives d (2u - 1, or the normal quantile of
+// u for NoiseModel::gaussian), so clouds that differ only in noise or its model have the same
+// underlying surface points.
 void draw_samples(const SampleOptions& options, const char* function, const SampleDraw& draw,
                   const SampleSink& sink);
 
 // draw_samples into a Cloud: points (float32, origin zero) moved by the noise, normals if asked,
 // and, when `primitive_field` is not null, a field of that name holding each sample's primitive.
+// When `exact` is not null it receives every sample's surface point in double, before noise and
+// float rounding (ground truth for tests).
 Cloud sample_surface(const SampleOptions& options, const char* function, const SampleDraw& draw,
-                     const char* primitive_field = nullptr);
+                     const char* primitive_field = nullptr, std::vector<Vec3d>* exact = nullptr);
 
 // A stratified proposal for surfaces parametrised by unit directions (star-shaped surfaces, the
 // stone tool's blank): the sphere is cut into equal-area cells (bands in z times azimuth sectors),
