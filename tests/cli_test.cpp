@@ -303,7 +303,7 @@ TEST_F(Cli, FeaturesWritesTheLinesTheDrawingAndTheParameters) {
   const auto json = nlohmann::json::parse(in);
   ASSERT_TRUE(json.contains("parameters"));
   EXPECT_TRUE(json["parameters"]["sigma_automatic"].get<bool>());
-  EXPECT_EQ(json["parameters"]["axes"], "xy");
+  EXPECT_EQ(json["parameters"]["axes"], "local");
   std::size_t ridges = 0;
   for (const auto& line : json["lines"]) {
     ASSERT_TRUE(line["type"] == "ridge" || line["type"] == "valley");

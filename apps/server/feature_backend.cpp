@@ -51,7 +51,7 @@ class LibraryFeatureBackend : public FeatureBackend {
     } else {
       // Automatic, scaled by the panel's factor: the slider needs no units.
       const CurvatureField& f = pipeline_->field(estimate);
-      const Cloud& work = cloud_for(f);
+      const Cloud& work = pipeline_->working_cloud();
       const FeatureInput input{f.size(), work.points.data(), f.k1.data(), f.k2.data(),
                                f.d1.data(), f.d2.data(), f.kept.spacing.data()};
       const SigmaChoice auto_sigma = automatic_sigma(input, pipeline_->spacing(), o.automatic);
@@ -79,20 +79,9 @@ class LibraryFeatureBackend : public FeatureBackend {
   }
 
  private:
-  // The positions the field was estimated on: the kept points (the sizes tell).
-  const Cloud& cloud_for(const CurvatureField& f) {
-    if (f.size() == cloud_.size()) return cloud_;
-    if (!kept_ || kept_->size() != f.size()) {
-      kept_ = std::make_unique<Cloud>();
-      for (std::uint32_t i : pipeline_->kept_to_cloud()) kept_->points.push_back(cloud_.points[i]);
-    }
-    return *kept_;
-  }
-
   const Cloud& cloud_;
   const KdTree& tree_;
   std::unique_ptr<FeaturePipeline> pipeline_;
-  std::unique_ptr<Cloud> kept_;
   mutable std::mutex kappa_mutex_;
   std::shared_ptr<const std::vector<float>> kappa_;
 };

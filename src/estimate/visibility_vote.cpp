@@ -39,7 +39,7 @@ int visibility_vote(const RayField& field, const std::vector<Vec3f>& points, con
   // The normal and four directions tilted 25 degrees from it: a single ray can graze or slip
   // through a hole; five rarely all do.
   const double tilt = 25 * M_PI / 180;
-  int vote = 0;
+  int vote = 0, decisive = 0;
   for (std::size_t k = 0; k < count; ++k) {
     const std::uint32_t i = members[k * members.size() / count];
     const Vec3d n = normals[i].cast<double>();
@@ -56,11 +56,15 @@ int visibility_vote(const RayField& field, const std::vector<Vec3f>& points, con
       const int out = crossings(field, p, d), in = crossings(field, p, -d);
       if (out < 0 || in < 0) continue;
       const bool out_even = out % 2 == 0, in_even = in % 2 == 0;
-      if (out_even && !in_even) ++vote;
-      if (!out_even && in_even) --vote;
+      if (out_even != in_even) {
+        ++decisive;
+        vote += out_even ? 1 : -1;
+      }
     }
   }
-  return vote;
+  // A few rays that slip through a hole, or a sheet thinner than the band (where no ray can tell
+  // in from out), must not decide a region: a clear majority of at least 4 pairs does.
+  return std::abs(vote) >= 4 && 2 * std::abs(vote) >= decisive ? vote : 0;
 }
 
 }  // namespace cloudcurves::estimate_detail

@@ -24,7 +24,8 @@ int crossings(const RayField& field, const Vec3d& origin, const Vec3d& direction
 
 // Votes on the sign of a region's normals (`members`, oriented consistently among themselves):
 // > 0 they point out, < 0 in, 0 undecided (an open sheet, a sheet thinner than the band, or a
-// region the rays cannot tell). Deterministic: up to `samples` members, evenly spread over the list.
+// region the rays cannot tell: fewer than 4 pairs of rays more for one side than the other, or
+// the margin below half the pairs that told in from out). Deterministic: up to `samples` members, evenly spread over the list.
 int visibility_vote(const RayField& field, const std::vector<Vec3f>& points, const std::vector<Vec3f>& normals,
                     const std::vector<std::uint32_t>& members, int samples);
 

@@ -143,14 +143,16 @@ FeatureGraph link_crest_points(const FeatureInput& input, const std::vector<std:
 
 namespace {
 
-// The plane of the points of `found` on one side of q: lateral offset (along u) beyond `gap` in
-// the direction `side`, and no farther than `along` ahead or behind along t.
+// The plane of the points of `found` on one side of q: lateral offset (along u) in (gap, width]
+// in the direction `side` (not so far that the next crease's face joins in), and no farther than
+// `along` ahead or behind along t.
 bool side_plane(const FeatureInput& input, const std::vector<Neighbour>& found, const Vec3d& q, const Vec3d& t,
-                const Vec3d& u, double side, double gap, double along, Vec3d& centroid, Vec3d& normal) {
+                const Vec3d& u, double side, double gap, double width, double along, Vec3d& centroid, Vec3d& normal) {
   std::vector<std::uint32_t> members;
   for (const Neighbour& f : found) {
     const Vec3d e = input.positions[f.index].cast<double>() - q;
-    if (side * e.dot(u) > gap && std::abs(e.dot(t)) <= along) members.push_back(f.index);
+    const double across = side * e.dot(u);
+    if (across > gap && across <= width && std::abs(e.dot(t)) <= along) members.push_back(f.index);
   }
   if (members.size() < 6) return false;
   const LocalPlane plane = fit_local_plane(input.positions, members.data(), members.size());
@@ -200,10 +202,10 @@ std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree
     const Vec3d td = t.cast<double>(), ud = u.cast<double>();
     Vec3d q = out[k];
     for (int round = 0; round < 2; ++round) {
-      tree.radius(q.cast<float>(), static_cast<float>(o.suppress_radius), found);
+      tree.radius(q.cast<float>(), static_cast<float>(2 * o.suppress_radius), found);
       Vec3d ca, na, cb, nb;
-      if (!side_plane(input, found, q, td, ud, 1, gap, o.slice * 2, ca, na) ||
-          !side_plane(input, found, q, td, ud, -1, gap, o.slice * 2, cb, nb))
+      if (!side_plane(input, found, q, td, ud, 1, gap, 2 * o.suppress_radius, 2 * o.slice, ca, na) ||
+          !side_plane(input, found, q, td, ud, -1, gap, 2 * o.suppress_radius, 2 * o.slice, cb, nb))
         break;
       const double c = na.dot(nb);
       if (std::abs(c) > min_dihedral_cos) break;  // no crease here: a rounded ridge stays as it is

@@ -212,6 +212,8 @@ void validate(const FeatureLineOptions& o, const char* function) {
   check(o.min_cycle_slices >= 0 && finite(o.min_cycle_slices), "min_cycle_slices", o.min_cycle_slices, "must be >= 0");
   check(o.close_step_slices > 0 && o.close_step_slices <= 20, "close_step_slices", o.close_step_slices, "must be in (0, 20]");
   check(o.close_max_slices > 0 && o.close_max_slices <= 1000, "close_max_slices", o.close_max_slices, "must be in (0, 1000]");
+  check(o.close_min_sigma >= 0 && finite(o.close_min_sigma), "close_min_sigma", o.close_min_sigma, "must be >= 0 (0: off)");
+  check(o.close_max_weak_slices >= 0 && finite(o.close_max_weak_slices), "close_max_weak_slices", o.close_max_weak_slices, "must be >= 0");
   check(o.sharp >= 0 && finite(o.sharp), "sharp", o.sharp, "must be >= 0 (0: sharp_factor x sigma)");
   check(o.sharp_factor > 0 && finite(o.sharp_factor), "sharp_factor", o.sharp_factor, "must be positive");
   check(o.junction_angle_deg >= 0 && o.junction_angle_deg < 90, "junction_angle_deg", o.junction_angle_deg, "must be in [0, 90)");
@@ -327,6 +329,9 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
       c.max_length = o.close_max_slices * rep.slice;
       c.slice = rep.slice;
       c.off_cloud = 3 * spacing;
+      c.min_curvature = o.close_min_sigma * rep.sigma;
+      c.sign = type == FeatureType::ridge ? 1 : -1;
+      c.max_weak = o.close_max_weak_slices * rep.slice;
       const ClosingResult closed = close_open_ends(graph, input, tree, c);
       rep.closed_ends += closed.closed;
       rep.open_ends += closed.open;

@@ -21,7 +21,7 @@ bool same(const CurvatureOptions& a, const CurvatureOptions& b) {
 }  // namespace
 
 FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const FeatureCleaning& cleaning)
-    : cloud_(cloud), tree_(tree) {
+    : cloud_(cloud) {
   if (&tree.cloud() != &cloud) throw Error("FeaturePipeline: the k-d tree was built over another cloud");
   if (cleaning.remove_outliers) validate(cleaning.outliers, "features");
   const std::size_t n = cloud.size();
@@ -31,28 +31,30 @@ FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const F
                 " points, all at one place?): no lines can be found");
   std::vector<std::uint8_t> drop(n, 0);
   if (cleaning.remove_outliers) drop = find_outliers(tree, all_spacing, cleaning.outliers);
-  kept_index_.assign(n, kDropped);
+  std::vector<std::uint32_t> sorted;
   for (std::uint32_t i = 0; i < n; ++i)
-    if (!drop[i]) {
-      kept_index_[i] = static_cast<std::uint32_t>(kept_.size());
-      kept_.push_back(i);
-    }
-  if (kept_.size() < 2) throw Error("features: fewer than 2 points are left after leaving out stray points");
-  if (kept_.size() == n) {
-    spacing_ = all_spacing;
-    return;
-  }
-  // The kept points keep the cloud's (spatial) order, so their tree is as fast.
-  kept_cloud_ = std::make_unique<Cloud>();
-  kept_cloud_->origin = cloud.origin;
-  kept_cloud_->points.reserve(kept_.size());
-  for (std::uint32_t i : kept_) kept_cloud_->points.push_back(cloud.points[i]);
+    if (!drop[i]) sorted.push_back(i);
+  dropped_ = n - sorted.size();
+  if (sorted.size() < 2) throw Error("features: fewer than 2 points are left after leaving out stray points");
+  // The working cloud holds the kept points in an order of their own, sorted by position and
+  // then indexed, so that the lines depend on the points alone: not on their order in the file,
+  // nor on how a stray point reshaped the caller's tree.
+  std::stable_sort(sorted.begin(), sorted.end(), [&](std::uint32_t a, std::uint32_t b) {
+    const Vec3f &p = cloud.points[a], &q = cloud.points[b];
+    return p.x() != q.x() ? p.x() < q.x() : p.y() != q.y() ? p.y() < q.y() : p.z() < q.z();
+  });
+  work_.origin = cloud.origin;
+  work_.points.reserve(sorted.size());
+  for (std::uint32_t i : sorted) work_.points.push_back(cloud.points[i]);
   if (cloud.has_normals()) {
-    kept_cloud_->normals.reserve(kept_.size());
-    for (std::uint32_t i : kept_) kept_cloud_->normals.push_back(cloud.normals[i]);
+    work_.normals.reserve(sorted.size());
+    for (std::uint32_t i : sorted) work_.normals.push_back(cloud.normals[i]);
   }
-  kept_tree_ = std::make_unique<KdTree>(*kept_cloud_);
-  spacing_ = median_spacing(*kept_tree_);
+  work_tree_ = std::make_unique<KdTree>(index_cloud(work_));
+  kept_.resize(work_.size());
+  for (std::size_t w = 0; w < work_.size(); ++w) kept_[w] = sorted[work_.input_order[w]];
+  work_.input_order.clear();  // the map back is kept_
+  spacing_ = median_spacing(*work_tree_);
   if (!(spacing_ > 0)) spacing_ = all_spacing;
 }
 
@@ -61,7 +63,7 @@ FeaturePipeline::~FeaturePipeline() = default;
 const CurvatureField& FeaturePipeline::field(const CurvatureOptions& options, const ProgressFn& progress) {
   if (!field_ || !field_options_ || !same(*field_options_, options)) {
     field_.reset();
-    field_ = estimate_curvature(working_cloud(), working_tree(), options, progress);
+    field_ = estimate_curvature(work_, *work_tree_, options, progress);
     field_options_ = options;
   }
   return *field_;
@@ -71,13 +73,11 @@ FeatureLines FeaturePipeline::extract(const CurvatureOptions& estimate, const Fe
                                       const ProgressFn& progress) {
   validate(lines, "features");
   const CurvatureField& f = field(estimate, progress);
-  const Cloud& work = working_cloud();
-  const FeatureInput input{work.size(), work.points.data(), f.k1.data(), f.k2.data(),
+  const FeatureInput input{work_.size(), work_.points.data(), f.k1.data(), f.k2.data(),
                            f.d1.data(), f.d2.data(), f.kept.spacing.data()};
-  FeatureLines result = extract_feature_lines(input, working_tree(), spacing_, lines, progress);
-  if (kept_cloud_)
-    for (FeatureLine& line : result.lines)
-      for (std::uint32_t& p : line.points) p = kept_[p];
+  FeatureLines result = extract_feature_lines(input, *work_tree_, spacing_, lines, progress);
+  for (FeatureLine& line : result.lines)
+    for (std::uint32_t& p : line.points) p = kept_[p];
   return result;
 }
 

@@ -100,7 +100,7 @@ ClosingResult close_open_ends(FeatureGraph& graph, const FeatureInput& input, co
     std::vector<std::uint32_t> extension;
     std::unordered_set<std::uint32_t> visited(own.begin(), own.end());
     std::uint32_t current = end, joined = 0xFFFFFFFFu;
-    double extended = 0;
+    double extended = 0, weak = 0;
     while (extended < options.max_length) {
       // The direction the end runs in, from a cubic Bezier fitted to the tail (least squares, ends
       // interpolated): the secant over its last 40%, which a zigzag of the last point or two (the
@@ -125,6 +125,11 @@ ClosingResult close_open_ends(FeatureGraph& graph, const FeatureInput& input, co
       if (k == 0 || std::sqrt(near_d2[0]) > options.off_cloud) break;  // off the cloud
       const std::uint32_t index = near[0];
       if (visited.count(index)) break;  // stuck
+      if (options.min_curvature > 0) {
+        const float kappa = feature_curvature(input.k1[index], input.k2[index]);
+        weak = kappa * static_cast<float>(options.sign) >= options.min_curvature ? 0.0 : weak + options.step;
+        if (weak > options.max_weak) break;  // out over a face, off any crease
+      }
       Vec3d pen = target;
       const LocalPlane plane = fit_local_plane(input.positions, near, k);
       if (!plane.fit.degenerate) pen = target - (target - plane.centroid).dot(plane.fit.normal) * plane.fit.normal;

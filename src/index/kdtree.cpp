@@ -106,6 +106,7 @@ std::size_t KdTree::memory_bytes() const {
 }
 
 KdTree index_cloud(Cloud& cloud, const KdTreeOptions& options) {
+  cloud.validate();  // every array is permuted with the points: they must agree in size
   KdTree tree(cloud, options);
   // The tree's index array lists the points leaf by leaf; storing the points in that order
   // makes the array the identity and neighbours adjacent in memory.

@@ -44,7 +44,7 @@ FeatureGraph link_crest_points(const FeatureInput& input, const std::vector<std:
 // its larger curvature) to the mean across-line offset of the potential feature points `points`
 // within suppress_radius and slice / 2 along, weighted by how far their |strength| exceeds sigma:
 // the middle of the band. Then, where planes fitted to the cloud points on either side (beyond
-// 1.5 spacings from it, within suppress_radius) meet at more than 10 degrees, onto their line of
+// 1.5 spacings, within 2 x suppress_radius across and 2 slices along) meet at more than 10 degrees, onto their line of
 // intersection, twice; a move of more than 3 spacings is not made. Points not in `points`
 // (closing extensions) stay where they are. `tree` is over input.positions.
 std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree, double spacing,

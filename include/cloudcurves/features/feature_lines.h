@@ -51,6 +51,9 @@ struct FeatureLineOptions {
   bool close_open_ends = true;       // SPEC B.7.1
   double close_step_slices = 1;      // step along the end tangent: this x d
   double close_max_slices = 20;      // give up after extending this far (x d); the end stays open
+  double close_min_sigma = 0.3;      // the steps must bend the line's way by this x sigma (0: off),
+  double close_max_weak_slices = 4;  // but for gaps of at most this x d: a short break in a crease
+                                     // is bridged, a run out over a face is not
   bool place_on_crease = true;       // local: move lines across onto the crease between samples
   double sharp = 0;                  // SPEC B.7.2 threshold on K(l), 1/length; 0: sharp_factor x sigma
   double sharp_factor = 3;

@@ -22,8 +22,8 @@ struct FeatureCleaning {
 
 class FeaturePipeline {
  public:
-  // `cloud` and `tree` (built over it) must outlive the pipeline and stay unchanged. Finds the
-  // stray points and the median spacing of the rest. Throws Error for a tree over another cloud,
+  // `cloud` must outlive the pipeline and stay unchanged; `tree` (built over it) is used here
+  // only. Finds the stray points and the median spacing of the rest. Throws Error for a tree over another cloud,
   // a cloud of fewer than 2 distinct points, or bad options.
   FeaturePipeline(const Cloud& cloud, const KdTree& tree, const FeatureCleaning& cleaning = {});
   ~FeaturePipeline();
@@ -32,13 +32,16 @@ class FeaturePipeline {
 
   const Cloud& cloud() const { return cloud_; }
   double spacing() const { return spacing_; }    // median spacing of the kept points
-  std::size_t outliers() const { return cloud_.size() - kept_.size(); }
-  bool is_outlier(std::size_t i) const { return kept_index_[i] == kDropped; }
+  std::size_t outliers() const { return dropped_; }
 
-  // The estimates of the kept points (indices of the kept cloud; see kept_to_cloud), computed on
-  // first use and again only when `options` differ from the last call's.
-  const CurvatureField& field(const CurvatureOptions& options, const ProgressFn& progress = {});
+  // The kept points as the estimates see them (in an order of their own, sorted and indexed, so
+  // that nothing depends on the input's order), with the map back to cloud() indices.
+  const Cloud& working_cloud() const { return work_; }
   const std::vector<std::uint32_t>& kept_to_cloud() const { return kept_; }
+
+  // The estimates of the working cloud's points, computed on first use and again only when
+  // `options` differ from the last call's.
+  const CurvatureField& field(const CurvatureOptions& options, const ProgressFn& progress = {});
 
   // The lines; their point indices refer to cloud(). Progress: the estimate's stages (when they
   // run), then the lines'.
@@ -51,19 +54,14 @@ class FeaturePipeline {
   std::vector<Vec3f> normals_per_point() const;
 
  private:
-  static constexpr std::uint32_t kDropped = 0xFFFFFFFFu;
   const Cloud& cloud_;
-  const KdTree& tree_;
-  std::vector<std::uint32_t> kept_;        // kept index -> cloud index
-  std::vector<std::uint32_t> kept_index_;  // cloud index -> kept index, or kDropped
-  std::unique_ptr<Cloud> kept_cloud_;      // only when points were dropped
-  std::unique_ptr<KdTree> kept_tree_;
+  Cloud work_;                             // the kept points, sorted and indexed
+  std::unique_ptr<KdTree> work_tree_;
+  std::vector<std::uint32_t> kept_;        // working index -> cloud index
+  std::size_t dropped_ = 0;
   double spacing_ = 0;
   std::optional<CurvatureOptions> field_options_;
   std::optional<CurvatureField> field_;
-
-  const Cloud& working_cloud() const { return kept_cloud_ ? *kept_cloud_ : cloud_; }
-  const KdTree& working_tree() const { return kept_tree_ ? *kept_tree_ : tree_; }
 };
 
 }  // namespace cloudcurves

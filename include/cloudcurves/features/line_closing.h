@@ -18,6 +18,10 @@ struct LineClosingOptions {
   int tail_points = 8;       // points at the end of the line the Bezier is fitted to (>= 3)
   double off_cloud = 0;      // a step whose nearest cloud point is farther than this has left the
                              // cloud: the end stays open (> 0)
+  double min_curvature = 0;  // > 0: the snapped points must bend the line's way (kappa x sign)
+  int sign = 1;              // by at least this much, but for gaps of at most max_weak, so an
+  double max_weak = 0;       // extension bridges a short break in a crease and stops where it
+                             // would run out over a face; 0: off
 };
 
 struct ClosingResult {
