@@ -159,8 +159,12 @@ Command add_features_command(CLI::App& app, const GlobalOptions& global) {
       ->required();
   sub->add_option("--sigma", o->lines.sigma,
                   "Threshold (1/unit) on the strength of ridge and valley points (SPEC B.5); 0 or absent: "
-                  "automatic, max(0.03 / spacing, 4.5 x 1.4826 x MAD of the smaller principal curvature)")
+                  "automatic, max(bend / spacing, 4.5 x 1.4826 x MAD of the smaller principal curvature)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--bend", o->lines.automatic.bend,
+                  "Automatic sigma's floor: the least turn of the normal per spacing (radians) of a feature point")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
   sub->add_option("--strength", o->strength,
                   "prominence: curvature above its surroundings (curved faces give no lines); curvature: kappa "
                   "itself (SPEC B.5)")

@@ -429,7 +429,7 @@ def cgal_data():
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--cloudcurves", default=os.path.join(REPO, "build", "apps", "cli", "cloudcurves"))
+    ap.add_argument("--cloudcurves", default=os.path.join(REPO, "build", "bin", "cloudcurves"))
     ap.add_argument("--vcm", default=os.path.join(REPO, "build", "crease-bench", "vcm_features"),
                     help="the vcm_features program (scripts/crease_bench.sh builds it)")
     ap.add_argument("--no-vcm", action="store_true", help="skip CGAL's VCM")

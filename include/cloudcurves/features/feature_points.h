@@ -32,8 +32,8 @@ std::vector<float> feature_prominence(const FeatureInput& input, const KdTree& t
                                       const ProminenceOptions& options = {});
 
 struct AutomaticSigmaOptions {
-  double bend = 0.03;        // floor: sigma >= bend / spacing. kappa x spacing is the turn of the
-                             // normal over one spacing, in radians: 0.03 passes 10-15 degree
+  double bend = 0.02;        // floor: sigma >= bend / spacing. kappa x spacing is the turn of the
+                             // normal over one spacing, in radians: 0.02 passes the 10-30 degree
                              // aretes of a stone tool and stays above what sampling alone makes
   double noise_factor = 4.5; // noise rule: sigma >= this x 1.4826 x MAD(kappa_min)
 };
