@@ -176,8 +176,12 @@ std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree
   const float half = static_cast<float>(0.5 * o.slice);
   const double min_dihedral_cos = std::cos(10 * M_PI / 180);
   const double gap = 1.5 * spacing, max_move = 3 * spacing;
+#pragma omp parallel if (line_points.size() > 256)
+  {
   std::vector<Neighbour> found;
-  for (std::size_t k = 0; k < line_points.size(); ++k) {
+#pragma omp for schedule(dynamic, 64)
+  for (std::int64_t kk = 0; kk < static_cast<std::int64_t>(line_points.size()); ++kk) {
+    const auto k = static_cast<std::size_t>(kk);
     const std::uint32_t i = line_points[k];
     out[k] = input.positions[i].cast<double>();
     if (points.empty() || !std::binary_search(points.begin(), points.end(), i)) continue;
@@ -218,6 +222,7 @@ std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree
       q = x;
     }
     out[k] = q;
+  }
   }
   return out;
 }

@@ -352,6 +352,7 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
       return pts;
     };
     const std::size_t first = out.lines.size();
+    std::vector<std::vector<Vec3d>> placed_points;  // per line of this type, for the refit below
     for (const Chain& c : chains) {
       FeatureLine line;
       line.type = type;
@@ -362,7 +363,8 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
       for (std::uint32_t p : c.points) sum += strength[p];
       line.mean_curvature = sum / static_cast<double>(c.points.size());
       line.sharp = line.mean_curvature > rep.sharp;
-      smooth(line, placed(c.points), o.points_per_control);
+      placed_points.push_back(placed(c.points));
+      smooth(line, placed_points.back(), o.points_per_control);
       out.lines.push_back(std::move(line));
     }
     // Lines that end on a junction in the middle of a continued line: move that end onto the
@@ -376,7 +378,7 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
     for (std::size_t i = first; i < out.lines.size(); ++i) {
       FeatureLine& line = out.lines[i];
       if (line.spline.empty() || line.closed) continue;
-      std::vector<Vec3d> pts = placed(line.points);
+      std::vector<Vec3d> pts = placed_points[i - first];
       bool moved = false;
       for (int end = 0; end < 2; ++end) {
         const std::uint32_t p = end == 0 ? line.points.front() : line.points.back();
