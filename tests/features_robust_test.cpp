@@ -125,12 +125,13 @@ Extraction extract(Cloud cloud, const FeatureLineOptions& options = {}) {
 }
 
 // Line samples of two runs (the second mapped back by `back`) scored against each other.
-test::LineScore agreement(const Extraction& a, const Extraction& b, const std::function<Vec3d(const Vec3d&)>& back, double tolerance) {
+test::RidgeScore agreement(const Extraction& a, const Extraction& b, const std::function<Vec3d(const Vec3d&)>& back, double tolerance) {
   std::vector<std::vector<Vec3d>> mapped = test::polylines(b.lines, b.origin);
   for (auto& line : mapped)
     for (Vec3d& p : line) p = back(p);
   const double step = 0.25 * tolerance;
-  return test::score_points(test::densify(mapped, step), test::densify(test::polylines(a.lines, a.origin), step), tolerance);
+  return test::ridge_recall_precision(test::densified(mapped, step), test::densified(test::polylines(a.lines, a.origin), step),
+                                      tolerance);
 }
 
 }  // namespace
@@ -142,30 +143,28 @@ TEST(GearLines, ToothEdgesAndRootsFoundAsRidgesAndValleys) {
   const Extraction r = extract(sampled_mesh(gear, 60000, 7));
   const double tolerance = 1.5 * r.spacing, step = 0.25 * r.spacing;
   for (int type : {static_cast<int>(FeatureType::ridge), static_cast<int>(FeatureType::valley)}) {
-    const test::LineScore s = test::score_points(test::densify(test::polylines(r.lines, r.origin, type), step),
-                                                 test::densify(test::crease_polylines(creases, type), step), tolerance);
+    const test::RidgeScore s = test::ridge_recall_precision(test::densified(test::polylines(r.lines, r.origin, type), step),
+                                                            test::densified(test::crease_polylines(creases, type), step), tolerance);
     SCOPED_TRACE(::testing::Message() << (type == 0 ? "ridges" : "valleys") << " spacing " << r.spacing);
-    EXPECT_GE(s.recall, 0.75) << s.recall;  // measured 0.80-0.82
-    EXPECT_GE(s.precision, 0.75) << s.precision;  // 0.83-0.84
+    EXPECT_GE(s.recall, 0.75) << s.recall;  // measured 0.80-0.81
+    EXPECT_GE(s.precision, 0.75) << s.precision;  // 0.82-0.90
   }
 }
 
 TEST(GearLines, LinesLieOnTheCreaseBetweenTheSamples) {
   const TriangleMesh gear = gear_mesh();
   const Extraction r = extract(sampled_mesh(gear, 60000, 8));
-  const std::vector<Vec3d> truth = test::densify(test::crease_polylines(test::mesh_creases(gear)), 0.05 * r.spacing);
-  Cloud c;
-  for (const Vec3d& p : truth) c.points.push_back(p.cast<float>());
-  const KdTree tree(c);
+  const sample::PolylineDistance to_creases(test::crease_polylines(test::mesh_creases(gear)), 2 * r.spacing);
   // Away from the corners (within 3 spacings of another crease the plane fits see three faces).
   std::vector<double> distance;
-  for (const Vec3d& p : test::densify(test::polylines(r.lines, r.origin), 0.25 * r.spacing)) {
-    const double d = std::sqrt(tree.knn(p.cast<float>(), 1)[0].dist2);
-    if (d < 2 * r.spacing) distance.push_back(d);
-  }
+  for (const auto& line : test::densified(test::polylines(r.lines, r.origin), 0.25 * r.spacing))
+    for (const Vec3d& p : line) {
+      const double d = to_creases.distance(p, 2 * r.spacing);
+      if (std::isfinite(d)) distance.push_back(d);
+    }
   ASSERT_GT(distance.size(), 1000u);
   std::sort(distance.begin(), distance.end());
-  // Measured 0.2-0.29 spacings on the gear, whose tooth tips are 16 spacings wide; 0.04 on a
+  // Measured 0.27 spacings on the gear, whose tooth tips are 16 spacings wide; 0.04 on a
   // box's long edges.
   EXPECT_LT(distance[distance.size() / 2], 0.35 * r.spacing);
 }
@@ -218,8 +217,8 @@ TEST(ThinShapes, SheetEightSpacingsThickHasOutwardNormals) {
 }
 
 TEST(Pose, LinesOfARotatedCloudAreTheRotatedLines) {
-  // The same lines within 3 spacings (measured 0.98-0.99), and most of their length within one
-  // (0.75-0.81): where the side planes meet, a line lies on the crease whatever the pose; near the
+  // The same lines within 3 spacings (measured 0.96-0.97), and most of their length within one
+  // (0.76-0.80): where the side planes meet, a line lies on the crease whatever the pose; near the
   // gear's corners and on the extensions it runs through samples, which another pose picks
   // differently by a spacing or two.
   const TriangleMesh gear = gear_mesh();
@@ -235,13 +234,13 @@ TEST(Pose, LinesOfARotatedCloudAreTheRotatedLines) {
     Cloud moved = base;
     for (Vec3f& p : moved.points) p = (rot * (base.origin + p.cast<double>()) + shift).cast<float>();
     const Extraction rotated = extract(moved);
-    const test::LineScore s = agreement(original, rotated, [&](const Vec3d& p) { return Vec3d(rot.transpose() * (p - shift)); },
+    const test::RidgeScore s = agreement(original, rotated, [&](const Vec3d& p) { return Vec3d(rot.transpose() * (p - shift)); },
                                         3 * original.spacing);
     SCOPED_TRACE(trial);
-    EXPECT_GE(s.f1(), 0.95) << s.precision << " " << s.recall;
-    const test::LineScore close = agreement(original, rotated, [&](const Vec3d& p) { return Vec3d(rot.transpose() * (p - shift)); },
+    EXPECT_GE(test::f1(s), 0.95) << s.precision << " " << s.recall;
+    const test::RidgeScore close = agreement(original, rotated, [&](const Vec3d& p) { return Vec3d(rot.transpose() * (p - shift)); },
                                             original.spacing);
-    EXPECT_GE(close.f1(), 0.7) << close.precision << " " << close.recall;
+    EXPECT_GE(test::f1(close), 0.7) << close.precision << " " << close.recall;
   }
 }
 
@@ -260,7 +259,7 @@ TEST(StrayPoints, OneFarPointOrAFewChangeNoLine) {
     SCOPED_TRACE(far);
     EXPECT_EQ(r.outliers, 1u);
     EXPECT_DOUBLE_EQ(r.spacing, clean.spacing);
-    EXPECT_GE(agreement(clean, r, identity, 0.5 * clean.spacing).f1(), 0.98);
+    EXPECT_GE(test::f1(agreement(clean, r, identity, 0.5 * clean.spacing)), 0.98);
   }
   // 0.1% of the points scattered through the part's box and around it: most are left out; the
   // few that land within a spacing or two of the surface stay and nudge the estimates there, so
@@ -271,5 +270,5 @@ TEST(StrayPoints, OneFarPointOrAFewChangeNoLine) {
   for (std::size_t k = 0; k < base.size() / 1000; ++k) with.points.push_back(Vec3f(u(random), u(random), u(random) / 3));
   const Extraction r = extract(with);
   EXPECT_GE(r.outliers, base.size() / 2000);
-  EXPECT_GE(agreement(clean, r, identity, 3 * clean.spacing).f1(), 0.97) << r.outliers << " left out";
+  EXPECT_GE(test::f1(agreement(clean, r, identity, 3 * clean.spacing)), 0.97) << r.outliers << " left out";
 }

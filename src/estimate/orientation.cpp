@@ -225,7 +225,6 @@ bool orient_by_visibility(const std::vector<Vec3f>& points, std::vector<Vec3f>& 
       ++out.ambiguous_components;
   }
   out.components = used;
-  (void)n;
   return true;
 }
 

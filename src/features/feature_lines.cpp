@@ -344,15 +344,19 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
     report(progress, "smoothing", base + 0.4);
     const std::vector<Chain> chains = assemble(graph, positions, o, rep.slice, rep);
     // Where each line point is drawn: on the crease between the samples (local), or on the
-    // sample itself (the paper).
-    auto placed = [&](const std::vector<std::uint32_t>& line_points) {
-      if (local && o.place_on_crease) return place_on_crease(input, tree, spacing, signed_strength, points, rep.sigma, line_points, crest);
-      std::vector<Vec3d> pts;
-      for (std::uint32_t p : line_points) pts.push_back(positions[p].cast<double>());
-      return pts;
-    };
+    // sample itself (the paper). One call for all lines of the type, so that the feature points'
+    // tree is built once.
+    std::vector<std::uint32_t> all_line_points;
+    for (const Chain& c : chains) all_line_points.insert(all_line_points.end(), c.points.begin(), c.points.end());
+    std::vector<Vec3d> all_placed;
+    if (local && o.place_on_crease) {
+      all_placed = place_on_crease(input, tree, spacing, signed_strength, points, rep.sigma, all_line_points, crest);
+    } else {
+      for (std::uint32_t p : all_line_points) all_placed.push_back(positions[p].cast<double>());
+    }
     const std::size_t first = out.lines.size();
     std::vector<std::vector<Vec3d>> placed_points;  // per line of this type, for the refit below
+    std::size_t offset = 0;
     for (const Chain& c : chains) {
       FeatureLine line;
       line.type = type;
@@ -363,7 +367,9 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
       for (std::uint32_t p : c.points) sum += strength[p];
       line.mean_curvature = sum / static_cast<double>(c.points.size());
       line.sharp = line.mean_curvature > rep.sharp;
-      placed_points.push_back(placed(c.points));
+      placed_points.emplace_back(all_placed.begin() + static_cast<std::ptrdiff_t>(offset),
+                                 all_placed.begin() + static_cast<std::ptrdiff_t>(offset + c.points.size()));
+      offset += c.points.size();
       smooth(line, placed_points.back(), o.points_per_control);
       out.lines.push_back(std::move(line));
     }

@@ -54,7 +54,8 @@ FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const F
   kept_.resize(work_.size());
   for (std::size_t w = 0; w < work_.size(); ++w) kept_[w] = sorted[work_.input_order[w]];
   work_.input_order.clear();  // the map back is kept_
-  spacing_ = median_spacing(*work_tree_);
+  // The same points give the same spacing; only dropping some can change it.
+  spacing_ = dropped_ == 0 ? all_spacing : median_spacing(*work_tree_);
   if (!(spacing_ > 0)) spacing_ = all_spacing;
 }
 

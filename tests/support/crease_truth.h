@@ -1,10 +1,8 @@
 #pragma once
 // Ground truth for feature lines on triangle meshes, as the crease benchmark takes it: mesh edges
 // whose two faces' normals differ by more than an angle, ridge where the edge is convex, valley
-// where concave; and a line score, sampling both sides densely and counting the samples of each
-// within a distance of the other. Test-only.
+// where concave; scored with ridge_recall_precision. Test-only.
 #include <cloudcurves/features/feature_lines.h>
-#include <cloudcurves/index/kdtree.h>
 #include <cloudcurves/io/mesh_io.h>
 
 #include <Eigen/Geometry>
@@ -12,6 +10,8 @@
 #include <map>
 #include <utility>
 #include <vector>
+
+#include "ridge_score.h"
 
 namespace cloudcurves::test {
 
@@ -46,39 +46,25 @@ inline std::vector<Crease> mesh_creases(const TriangleMesh& mesh, double min_ang
   return out;
 }
 
-// Points every `step` along each polyline or segment.
-inline std::vector<Vec3d> densify(const std::vector<std::vector<Vec3d>>& polylines, double step) {
-  std::vector<Vec3d> out;
-  for (const auto& line : polylines)
+// Each polyline with points inserted so that no piece is longer than `step` (ridge_recall_precision
+// counts vertices, so both sides must be sampled finely against its tolerance).
+inline std::vector<std::vector<Vec3d>> densified(const std::vector<std::vector<Vec3d>>& polylines, double step) {
+  std::vector<std::vector<Vec3d>> out;
+  for (const auto& line : polylines) {
+    std::vector<Vec3d> dense;
     for (std::size_t k = 1; k < line.size(); ++k) {
       const Vec3d a = line[k - 1], b = line[k];
       const int pieces = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
-      for (int s = 0; s < pieces; ++s) out.push_back(a + (b - a) * (static_cast<double>(s) / pieces));
-      if (k + 1 == line.size()) out.push_back(b);
+      for (int s = 0; s < pieces; ++s) dense.push_back(a + (b - a) * (static_cast<double>(s) / pieces));
     }
+    if (!line.empty()) dense.push_back(line.back());
+    out.push_back(std::move(dense));
+  }
   return out;
 }
 
-struct LineScore {
-  double precision = 0, recall = 0;
-  double f1() const { return precision + recall > 0 ? 2 * precision * recall / (precision + recall) : 0; }
-};
-
-// The fraction of `found` within `tolerance` of `truth` (precision) and the other way round.
-inline LineScore score_points(const std::vector<Vec3d>& found, const std::vector<Vec3d>& truth, double tolerance) {
-  LineScore s;
-  if (found.empty() || truth.empty()) return s;
-  auto fraction_near = [tolerance](const std::vector<Vec3d>& from, const std::vector<Vec3d>& to) {
-    Cloud c;
-    for (const Vec3d& p : to) c.points.push_back(p.cast<float>());
-    const KdTree tree(c);
-    std::size_t near = 0;
-    for (const Vec3d& p : from) near += std::sqrt(tree.knn(p.cast<float>(), 1)[0].dist2) <= tolerance;
-    return static_cast<double>(near) / static_cast<double>(from.size());
-  };
-  s.precision = fraction_near(found, truth);
-  s.recall = fraction_near(truth, found);
-  return s;
+inline double f1(const RidgeScore& s) {
+  return s.precision + s.recall > 0 ? 2 * s.precision * s.recall / (s.precision + s.recall) : 0;
 }
 
 // The lines' polylines (all, or one type) in world coordinates.
