@@ -151,6 +151,42 @@ TEST(GearLines, ToothEdgesAndRootsFoundAsRidgesAndValleys) {
   }
 }
 
+TEST(GearLines, FoundThroughNoiseUpToTwiceTheSpacing) {
+  // A dense scan of a noisy scanner: every point off the surface by a normal random offset of
+  // one or two spacings along each axis. Over the 30 neighbours of the estimates that is a
+  // blob; the noise is measured and taken out first (estimate/denoise.h). Without that:
+  // ridge recall 0.60 and precision 0.63 at one spacing, 0.42 and 0.59 at two.
+  const TriangleMesh gear = gear_mesh();
+  const std::vector<test::Crease> creases = test::mesh_creases(gear);
+  const Cloud clean = sampled_mesh(gear, 60000, 7);
+  double spacing = 0;
+  {
+    const KdTree tree(clean);
+    spacing = median_spacing(tree);
+  }
+  for (double ratio : {1.0, 2.0}) {
+    Cloud noisy = clean;
+    std::mt19937_64 random(21);
+    std::normal_distribution<float> normal(0, static_cast<float>(ratio * spacing));
+    for (Vec3f& p : noisy.points) p += Vec3f(normal(random), normal(random), normal(random));
+    const KdTree tree = index_cloud(noisy);
+    FeaturePipeline pipeline(noisy, tree);
+    SCOPED_TRACE(ratio);
+    EXPECT_TRUE(pipeline.denoised());
+    EXPECT_NEAR(pipeline.noise().sigma, ratio * spacing, 0.15 * ratio * spacing);
+    const FeatureLines lines = pipeline.extract(CurvatureOptions{}, FeatureLineOptions{});
+    const double tolerance = 1.5 * ratio * spacing, step = 0.25 * spacing;
+    for (int type : {static_cast<int>(FeatureType::ridge), static_cast<int>(FeatureType::valley)}) {
+      const test::RidgeScore s = test::ridge_recall_precision(
+          test::densified(test::polylines(lines, noisy.origin, type), step),
+          test::densified(test::crease_polylines(creases, type), step), tolerance);
+      SCOPED_TRACE(type == 0 ? "ridges" : "valleys");
+      EXPECT_GE(s.recall, 0.65) << s.recall;  // measured 0.75-0.78
+      EXPECT_GE(s.precision, 0.65) << s.precision;  // 0.78-0.96
+    }
+  }
+}
+
 TEST(GearLines, LinesLieOnTheCreaseBetweenTheSamples) {
   const TriangleMesh gear = gear_mesh();
   const Extraction r = extract(sampled_mesh(gear, 60000, 8));

@@ -26,6 +26,8 @@ struct FeaturesCommandOptions {
   std::string junctions = "continue";
   bool no_close = false;
   bool keep_outliers = false;
+  bool no_denoise = false;
+  double noise = 0;  // 0: measured
   std::string strength = "prominence";
   std::vector<double> ring = {6, 12};
   bool dxf = false;
@@ -84,6 +86,8 @@ int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
   const KdTree tree = index_cloud(cloud);
   FeatureCleaning cleaning;
   cleaning.remove_outliers = !o.keep_outliers;
+  cleaning.denoise = !o.no_denoise;
+  cleaning.noise_sigma = o.noise;
   FeaturePipeline pipeline(cloud, tree, cleaning);
   const double spacing = pipeline.spacing();
   const double index_seconds = seconds_since(t0);
@@ -107,6 +111,8 @@ int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
                                {"sigma", result.report.sigma},
                                {"strength", lines.prominence ? "prominence" : "curvature"},
                                {"outliers_removed", pipeline.outliers()},
+                               {"noise_sigma", pipeline.noise().sigma},
+                               {"denoised", pipeline.denoised()},
                                {"sigma_automatic", result.report.automatic_sigma},
                                {"axes", lines.axes},
                                {"slice", result.report.slice},
@@ -181,6 +187,12 @@ Command add_features_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   sub->add_flag("--keep-outliers", o->keep_outliers,
                 "Keep stray points (isolated, or hovering off the surface) instead of leaving them out");
+  sub->add_flag("--no-denoise", o->no_denoise,
+                "Leave the points where they are, however noisy (by default, where the measured noise exceeds a quarter "
+                "spacing, each point is moved onto its face's plane first)");
+  sub->add_option("--noise", o->noise,
+                  "The scanner's noise (RMS distance from the surface, cloud units) instead of the measured one")
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--slice", o->lines.slice_spacings, "Slab thickness d in point spacings (median nearest-neighbour distance; SPEC B.6)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

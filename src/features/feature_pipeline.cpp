@@ -31,6 +31,28 @@ FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const F
                 " points, all at one place?): no lines can be found");
   std::vector<std::uint8_t> drop(n, 0);
   if (cleaning.remove_outliers) drop = find_outliers(tree, all_spacing, cleaning.outliers);
+  const Cloud* source = &cloud;
+  Cloud moved;
+  if (cleaning.denoise) {
+    if (!(cleaning.noise_sigma >= 0) || !std::isfinite(cleaning.noise_sigma))
+      throw Error("features: noise_sigma=" + std::to_string(cleaning.noise_sigma) + " must be >= 0 and finite");
+    if (!(cleaning.denoise_min_spacings >= 0) || !std::isfinite(cleaning.denoise_min_spacings))
+      throw Error("features: denoise_min_spacings=" + std::to_string(cleaning.denoise_min_spacings) +
+                  " must be >= 0 and finite");
+    if (cleaning.noise_sigma > 0) {
+      noise_.sigma = cleaning.noise_sigma;
+    } else {
+      noise_ = noise_sigma(tree, all_spacing, drop);
+    }
+    if (noise_.sigma > cleaning.denoise_min_spacings * all_spacing) {
+      DenoiseOptions denoising = cleaning.denoising;
+      denoising.sigma = noise_.sigma;
+      denoising.min_radius = cleaning.denoise_min_radius_spacings * all_spacing;
+      moved.points = denoise_on_planes(tree, denoising, drop);
+      source = &moved;
+      denoised_ = true;
+    }
+  }
   std::vector<std::uint32_t> sorted;
   for (std::uint32_t i = 0; i < n; ++i)
     if (!drop[i]) sorted.push_back(i);
@@ -45,7 +67,7 @@ FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const F
   });
   work_.origin = cloud.origin;
   work_.points.reserve(sorted.size());
-  for (std::uint32_t i : sorted) work_.points.push_back(cloud.points[i]);
+  for (std::uint32_t i : sorted) work_.points.push_back(source->points[i]);
   if (cloud.has_normals()) {
     work_.normals.reserve(sorted.size());
     for (std::uint32_t i : sorted) work_.normals.push_back(cloud.normals[i]);
@@ -54,8 +76,8 @@ FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const F
   kept_.resize(work_.size());
   for (std::size_t w = 0; w < work_.size(); ++w) kept_[w] = sorted[work_.input_order[w]];
   work_.input_order.clear();  // the map back is kept_
-  // The same points give the same spacing; only dropping some can change it.
-  spacing_ = dropped_ == 0 ? all_spacing : median_spacing(*work_tree_);
+  // The same points give the same spacing; only dropping or moving some can change it.
+  spacing_ = dropped_ == 0 && !denoised_ ? all_spacing : median_spacing(*work_tree_);
   if (!(spacing_ > 0)) spacing_ = all_spacing;
 }
 

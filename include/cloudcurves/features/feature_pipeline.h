@@ -5,6 +5,7 @@
 // CurvatureOptions, so the pipeline keeps them while those stay the same.
 #include <cloudcurves/core/progress.h>
 #include <cloudcurves/estimate/curvature.h>
+#include <cloudcurves/estimate/denoise.h>
 #include <cloudcurves/estimate/outliers.h>
 #include <cloudcurves/features/feature_lines.h>
 #include <cloudcurves/index/kdtree.h>
@@ -18,12 +19,19 @@ namespace cloudcurves {
 struct FeatureCleaning {
   bool remove_outliers = true;  // leave out stray points (find_outliers) before anything else
   OutlierOptions outliers;
+  bool denoise = true;          // measure the noise of the kept points (noise_sigma) and, where
+  double denoise_min_spacings = 0.25;  // it is above this x spacing, move each point onto its
+                                       // face's plane first (denoise_on_planes)
+  double noise_sigma = 0;       // the noise, cloud units; 0: measured
+  double denoise_min_radius_spacings = 6;  // the denoising disc: at least this x spacing
+  DenoiseOptions denoising;     // its sigma is the noise above
 };
 
 class FeaturePipeline {
  public:
   // `cloud` must outlive the pipeline and stay unchanged; `tree` (built over it) is used here
-  // only. Finds the stray points and the median spacing of the rest. Throws Error for a tree over another cloud,
+  // only. Finds the stray points, the median spacing of the rest and their noise, and
+  // denoises them where the noise asks for it. Throws Error for a tree over another cloud,
   // a cloud of fewer than 2 distinct points, or bad options.
   FeaturePipeline(const Cloud& cloud, const KdTree& tree, const FeatureCleaning& cleaning = {});
   ~FeaturePipeline();
@@ -33,8 +41,10 @@ class FeaturePipeline {
   const Cloud& cloud() const { return cloud_; }
   double spacing() const { return spacing_; }    // median spacing of the kept points
   std::size_t outliers() const { return dropped_; }
+  const NoiseSigma& noise() const { return noise_; }  // sigma 0 with cleaning.denoise off
+  bool denoised() const { return denoised_; }
 
-  // The kept points as the estimates see them (in an order of their own, sorted and indexed, so
+  // The kept points as the estimates see them (moved onto their planes when denoised; in an order of their own, sorted and indexed, so
   // that nothing depends on the input's order), with the map back to cloud() indices.
   const Cloud& working_cloud() const { return work_; }
   const std::vector<std::uint32_t>& kept_to_cloud() const { return kept_; }
@@ -60,6 +70,8 @@ class FeaturePipeline {
   std::vector<std::uint32_t> kept_;        // working index -> cloud index
   std::size_t dropped_ = 0;
   double spacing_ = 0;
+  NoiseSigma noise_;
+  bool denoised_ = false;
   std::optional<CurvatureOptions> field_options_;
   std::optional<CurvatureField> field_;
 };

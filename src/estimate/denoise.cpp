@@ -1,0 +1,222 @@
+#include <cloudcurves/estimate/denoise.h>
+
+#include <cloudcurves/core/error.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "format.h"
+
+namespace cloudcurves {
+
+namespace {
+
+constexpr std::size_t kMaxNeighbours = 1024;
+
+bool skipped(const std::vector<std::uint8_t>& skip, std::uint32_t i) { return !skip.empty() && skip[i]; }
+
+// The neighbours of `query` within `radius`, nearest first, skipped points left out, at most
+// kMaxNeighbours.
+void gather(const KdTree& tree, const Vec3f& query, double radius, const std::vector<std::uint8_t>& skip,
+            std::vector<Neighbour>& found, std::vector<Vec3d>& out) {
+  tree.radius(query, static_cast<float>(radius), found);
+  out.clear();
+  const auto& points = tree.cloud().points;
+  for (const Neighbour& nb : found) {
+    if (skipped(skip, nb.index)) continue;
+    out.push_back(points[nb.index].cast<double>());
+    if (out.size() == kMaxNeighbours) break;
+  }
+}
+
+// RMS residual (6 degrees of freedom removed) of a quadric height field over the PCA plane of
+// the points within `radius` of `centre`, fitted over the points whose distance from centre
+// *along* that plane is within radius (a cylinder, not the ball: a ball centred on a noisy point
+// cuts the far side of the noise and reads too little of it). `pts` holds the neighbours within
+// 1.5 x radius. Negative when there are too few points to tell.
+double quadric_residual(const std::vector<Vec3d>& pts, const Vec3d& centre, double radius) {
+  Vec3d mean = Vec3d::Zero();
+  std::size_t inside = 0;
+  for (const Vec3d& p : pts)
+    if ((p - centre).squaredNorm() <= radius * radius) {
+      mean += p;
+      ++inside;
+    }
+  if (inside < 12) return -1;
+  mean /= static_cast<double>(inside);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Vec3d& p : pts)
+    if ((p - centre).squaredNorm() <= radius * radius) cov += (p - mean) * (p - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  const Vec3d w = eig.eigenvectors().col(0), u = eig.eigenvectors().col(2), v = eig.eigenvectors().col(1);
+  std::vector<Eigen::Matrix<double, 1, 6>> rows;
+  std::vector<double> heights;
+  for (const Vec3d& p : pts) {
+    const Vec3d d = p - mean, c = p - centre;
+    const double along = c.squaredNorm() - c.dot(w) * c.dot(w);
+    if (along > radius * radius) continue;
+    const double x = d.dot(u), y = d.dot(v);
+    rows.push_back((Eigen::Matrix<double, 1, 6>() << 1, x, y, x * x, x * y, y * y).finished());
+    heights.push_back(d.dot(w));
+  }
+  const auto n = static_cast<Eigen::Index>(rows.size());
+  if (n < 12) return -1;
+  Eigen::MatrixXd a(n, 6);
+  Eigen::VectorXd b(n);
+  for (Eigen::Index m = 0; m < n; ++m) {
+    a.row(m) = rows[static_cast<std::size_t>(m)];
+    b(m) = heights[static_cast<std::size_t>(m)];
+  }
+  const Eigen::VectorXd coef = a.colPivHouseholderQr().solve(b);
+  return std::sqrt((a * coef - b).squaredNorm() / static_cast<double>(n - 6));
+}
+
+double median_residual(const KdTree& tree, const std::vector<std::uint32_t>& sample, double radius,
+                       const std::vector<std::uint8_t>& skip) {
+  std::vector<double> rms(sample.size(), -1);
+  const auto& points = tree.cloud().points;
+#pragma omp parallel
+  {
+    std::vector<Neighbour> found;
+    std::vector<Vec3d> pts;
+#pragma omp for schedule(static)
+    for (std::int64_t s = 0; s < static_cast<std::int64_t>(sample.size()); ++s) {
+      const Vec3f& centre = points[sample[static_cast<std::size_t>(s)]];
+      gather(tree, centre, 1.5 * radius, skip, found, pts);
+      rms[static_cast<std::size_t>(s)] = quadric_residual(pts, centre.cast<double>(), radius);
+    }
+  }
+  rms.erase(std::remove_if(rms.begin(), rms.end(), [](double r) { return !(r >= 0); }), rms.end());
+  if (rms.empty()) return 0;
+  const auto mid = rms.begin() + static_cast<std::ptrdiff_t>(rms.size() / 2);
+  std::nth_element(rms.begin(), mid, rms.end());
+  return *mid;
+}
+
+// p moved along `normal` onto the weighted least-squares quadric height field over the plane
+// (centre, normal); onto the plane itself where the weights are too few for a quadric. A plane
+// alone would pull a curved face in by its sagitta over the disc.
+Vec3d on_weighted_quadric(const std::vector<Vec3d>& pts, const std::vector<double>& weight, const Vec3d& centre,
+                          const Vec3d& normal, const Vec3d& p) {
+  const Vec3d helper = std::abs(normal.x()) < 0.9 ? Vec3d::UnitX() : Vec3d::UnitY();
+  const Vec3d u = normal.cross(helper).normalized(), v = normal.cross(u);
+  Eigen::Matrix<double, 6, 6> ata = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> atb = Eigen::Matrix<double, 6, 1>::Zero();
+  double total = 0, total2 = 0;
+  for (std::size_t m = 0; m < pts.size(); ++m) {
+    const Vec3d d = pts[m] - centre;
+    const double x = d.dot(u), y = d.dot(v);
+    Eigen::Matrix<double, 6, 1> row;
+    row << 1, x, y, x * x, x * y, y * y;
+    ata += weight[m] * row * row.transpose();
+    atb += weight[m] * d.dot(normal) * row;
+    total += weight[m];
+    total2 += weight[m] * weight[m];
+  }
+  const double on_plane = (p - centre).dot(normal);
+  // Kish's effective count: a quadric needs well over its 6 unknowns.
+  if (!(total2 > 0) || total * total / total2 < 15) return p - on_plane * normal;
+  const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> solve(ata);
+  if (solve.info() != Eigen::Success) return p - on_plane * normal;
+  const Eigen::Matrix<double, 6, 1> c = solve.solve(atb);
+  const Vec3d d = p - centre;
+  const double x = d.dot(u), y = d.dot(v);
+  const double height = c(0) + c(1) * x + c(2) * y + c(3) * x * x + c(4) * x * y + c(5) * y * y;
+  if (!std::isfinite(height)) return p - on_plane * normal;
+  return p + (height - on_plane) * normal;
+}
+
+}  // namespace
+
+NoiseSigma noise_sigma(const KdTree& tree, double spacing, const std::vector<std::uint8_t>& skip) {
+  if (!(spacing > 0) || !std::isfinite(spacing))
+    throw Error("noise_sigma: spacing=" + estimate_detail::num(spacing) + " must be positive and finite");
+  const std::size_t n = tree.size();
+  if (!skip.empty() && skip.size() != n)
+    throw Error("noise_sigma: " + std::to_string(skip.size()) + " skip flags for " + std::to_string(n) + " points");
+  std::vector<std::uint32_t> kept;
+  for (std::uint32_t i = 0; i < n; ++i)
+    if (!skipped(skip, i)) kept.push_back(i);
+  std::vector<std::uint32_t> sample;
+  const std::size_t stride = std::max<std::size_t>(1, kept.size() / 4096);
+  for (std::size_t s = 0; s < kept.size(); s += stride) sample.push_back(kept[s]);
+
+  NoiseSigma out;
+  const double min_radius = 2.5 * spacing, max_radius = 16 * spacing;
+  double radius = min_radius;
+  for (int round = 1; round <= 8; ++round) {
+    out.sigma = median_residual(tree, sample, radius, skip);
+    out.radius = radius;
+    out.rounds = round;
+    const double next = std::clamp(4 * out.sigma, min_radius, max_radius);
+    if (std::abs(next - radius) <= 0.02 * radius) break;
+    radius = next;
+  }
+  return out;
+}
+
+std::vector<Vec3f> denoise_on_planes(const KdTree& tree, const DenoiseOptions& o, const std::vector<std::uint8_t>& skip) {
+  if (!(o.sigma > 0) || !std::isfinite(o.sigma))
+    throw Error("denoise_on_planes: sigma=" + estimate_detail::num(o.sigma) + " must be positive and finite");
+  if (!(o.radius_sigmas >= 1 && o.radius_sigmas <= 10))
+    throw Error("denoise_on_planes: radius_sigmas=" + estimate_detail::num(o.radius_sigmas) + " is outside [1, 10]");
+  if (!(o.min_radius >= 0) || !std::isfinite(o.min_radius) || o.min_radius > 20 * o.radius_sigmas * o.sigma)
+    throw Error("denoise_on_planes: min_radius=" + estimate_detail::num(o.min_radius) +
+                " must be >= 0 and at most 20 x radius_sigmas x sigma");
+  if (o.iterations < 1 || o.iterations > 20)
+    throw Error("denoise_on_planes: iterations=" + std::to_string(o.iterations) + " is outside [1, 20]");
+  if (!(o.residual_sigmas >= 0.5 && o.residual_sigmas <= 10))
+    throw Error("denoise_on_planes: residual_sigmas=" + estimate_detail::num(o.residual_sigmas) + " is outside [0.5, 10]");
+  const auto& points = tree.cloud().points;
+  const std::size_t n = points.size();
+  if (!skip.empty() && skip.size() != n)
+    throw Error("denoise_on_planes: " + std::to_string(skip.size()) + " skip flags for " + std::to_string(n) + " points");
+  std::vector<Vec3f> out(points);
+  const double radius = std::max(o.radius_sigmas * o.sigma, o.min_radius);
+  const double spatial = 1 / (0.5 * radius * radius);
+  const double residual = 1 / (o.residual_sigmas * o.sigma * o.residual_sigmas * o.sigma);
+#pragma omp parallel
+  {
+    std::vector<Neighbour> found;
+    std::vector<Vec3d> pts;
+    std::vector<double> near, weight;
+#pragma omp for schedule(dynamic, 256)
+    for (std::int64_t s = 0; s < static_cast<std::int64_t>(n); ++s) {
+      const auto i = static_cast<std::uint32_t>(s);
+      if (skipped(skip, i)) continue;
+      const Vec3d p = points[i].cast<double>();
+      gather(tree, points[i], radius, skip, found, pts);
+      if (pts.size() < 6) continue;
+      near.resize(pts.size());
+      for (std::size_t m = 0; m < pts.size(); ++m) near[m] = std::exp(-(pts[m] - p).squaredNorm() * spatial);
+      weight = near;
+      Vec3d centre = p, normal = Vec3d::Zero();
+      for (int round = 0; round < o.iterations; ++round) {
+        double total = 0;
+        Vec3d mean = Vec3d::Zero();
+        for (std::size_t m = 0; m < pts.size(); ++m) {
+          mean += weight[m] * pts[m];
+          total += weight[m];
+        }
+        if (!(total > 0)) break;
+        mean /= total;
+        Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+        for (std::size_t m = 0; m < pts.size(); ++m) cov += weight[m] * (pts[m] - mean) * (pts[m] - mean).transpose();
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+        centre = mean;
+        normal = eig.eigenvectors().col(0);
+        for (std::size_t m = 0; m < pts.size(); ++m) {
+          const double r = (pts[m] - centre).dot(normal);
+          weight[m] = near[m] * std::exp(-r * r * residual);
+        }
+      }
+      if (!(normal.squaredNorm() > 0.5)) continue;
+      out[i] = on_weighted_quadric(pts, weight, centre, normal, p).cast<float>();
+    }
+  }
+  return out;
+}
+
+}  // namespace cloudcurves
