@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -356,6 +357,43 @@ TEST_F(Cli, FeaturesOnAPlaneGiveEmptyValidFiles) {
   const auto json = nlohmann::json::parse(in);
   EXPECT_TRUE(json["lines"].empty());
   EXPECT_TRUE(fs::exists(path("out") + "/illustration.svg"));
+}
+
+TEST_F(Cli, FeaturesMeasureTheNoiseAndTakeItOutOnlyWhereThereIsSome) {
+  // A plane sampled on a 0.5 grid, every point moved off it by a normal random offset: the
+  // noise is measured near its true value and the points are denoised; the clean grid is not.
+  std::mt19937_64 random(3);
+  std::normal_distribution<double> normal(0, 0.4);
+  std::string noisy, clean;
+  for (int j = 0; j < 80; ++j)
+    for (int i = 0; i < 80; ++i) {
+      noisy += std::to_string(i * 0.5) + " " + std::to_string(j * 0.5) + " " + std::to_string(normal(random)) + "\n";
+      clean += std::to_string(i * 0.5) + " " + std::to_string(j * 0.5) + " 0\n";
+    }
+  write_text("noisy.xyz", noisy);
+  write_text("clean.xyz", clean);
+  auto parameters = [&](const std::string& folder) {
+    std::ifstream in(path(folder) + "/lines.json");
+    return nlohmann::json::parse(in)["parameters"];
+  };
+  CliRun r = run_cli("features " + path("noisy.xyz") + " -o " + path("noisy") + " --no-svg");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(parameters("noisy")["denoised"].get<bool>());
+  EXPECT_NEAR(parameters("noisy")["noise_sigma"].get<double>(), 0.4, 0.06);
+  r = run_cli("features " + path("clean.xyz") + " -o " + path("clean") + " --no-svg");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_FALSE(parameters("clean")["denoised"].get<bool>());
+  EXPECT_LT(parameters("clean")["noise_sigma"].get<double>(), 0.01);
+  r = run_cli("features " + path("noisy.xyz") + " -o " + path("kept") + " --no-svg --no-denoise");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_FALSE(parameters("kept")["denoised"].get<bool>());
+  r = run_cli("features " + path("clean.xyz") + " -o " + path("given") + " --no-svg --noise 0.3");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(parameters("given")["denoised"].get<bool>());
+  EXPECT_DOUBLE_EQ(parameters("given")["noise_sigma"].get<double>(), 0.3);
+  r = run_cli("features " + path("clean.xyz") + " -o " + path("bad") + " --noise -1");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("--noise"), std::string::npos) << r.out;
 }
 
 TEST_F(Cli, FeaturesOnDegenerateCloudsGiveMessagesOrEmptyResults) {
