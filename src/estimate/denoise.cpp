@@ -35,8 +35,8 @@ void gather(const KdTree& tree, const Vec3f& query, double radius, const std::ve
 // the points within `radius` of `centre`, fitted over the points whose distance from centre
 // *along* that plane is within radius (a cylinder, not the ball: a ball centred on a noisy point
 // cuts the far side of the noise and reads too little of it). `pts` holds the neighbours within
-// 1.5 x radius. Negative when there are too few points to tell.
-double quadric_residual(const std::vector<Vec3d>& pts, const Vec3d& centre, double radius) {
+// 1.5 x radius. Negative when there are too few points to tell; `dof` gets the points less 6.
+double quadric_residual(const std::vector<Vec3d>& pts, const Vec3d& centre, double radius, double& dof) {
   Vec3d mean = Vec3d::Zero();
   std::size_t inside = 0;
   for (const Vec3d& p : pts)
@@ -70,12 +70,18 @@ double quadric_residual(const std::vector<Vec3d>& pts, const Vec3d& centre, doub
     b(m) = heights[static_cast<std::size_t>(m)];
   }
   const Eigen::VectorXd coef = a.colPivHouseholderQr().solve(b);
-  return std::sqrt((a * coef - b).squaredNorm() / static_cast<double>(n - 6));
+  dof = static_cast<double>(n - 6);
+  return std::sqrt((a * coef - b).squaredNorm() / dof);
 }
 
-double median_residual(const KdTree& tree, const std::vector<std::uint32_t>& sample, double radius,
-                       const std::vector<std::uint8_t>& skip) {
-  std::vector<double> rms(sample.size(), -1);
+// The noise from the residuals of the sample: their lower quartile, over the lower quartile of an
+// RMS of pure Gaussian noise with the median degrees of freedom (Wilson-Hilferty's cube root of
+// chi-square). A quartile, not the median: structure the quadric cannot follow (gear teeth, small
+// fillets, a crease) only adds to a residual, so the quieter quarter of the surface tells the
+// noise, and on a part made mostly of small faces the median reads their shape as noise.
+double noise_from_residuals(const KdTree& tree, const std::vector<std::uint32_t>& sample, double radius,
+                            const std::vector<std::uint8_t>& skip) {
+  std::vector<double> rms(sample.size(), -1), dofs(sample.size(), 0);
   const auto& points = tree.cloud().points;
 #pragma omp parallel
   {
@@ -85,14 +91,24 @@ double median_residual(const KdTree& tree, const std::vector<std::uint32_t>& sam
     for (std::int64_t s = 0; s < static_cast<std::int64_t>(sample.size()); ++s) {
       const Vec3f& centre = points[sample[static_cast<std::size_t>(s)]];
       gather(tree, centre, 1.5 * radius, skip, found, pts);
-      rms[static_cast<std::size_t>(s)] = quadric_residual(pts, centre.cast<double>(), radius);
+      const auto k = static_cast<std::size_t>(s);
+      rms[k] = quadric_residual(pts, centre.cast<double>(), radius, dofs[k]);
     }
   }
-  rms.erase(std::remove_if(rms.begin(), rms.end(), [](double r) { return !(r >= 0); }), rms.end());
-  if (rms.empty()) return 0;
-  const auto mid = rms.begin() + static_cast<std::ptrdiff_t>(rms.size() / 2);
-  std::nth_element(rms.begin(), mid, rms.end());
-  return *mid;
+  std::vector<double> told, dof;
+  for (std::size_t k = 0; k < rms.size(); ++k)
+    if (rms[k] >= 0) {
+      told.push_back(rms[k]);
+      dof.push_back(dofs[k]);
+    }
+  if (told.empty()) return 0;
+  const auto quartile = told.begin() + static_cast<std::ptrdiff_t>(told.size() / 4);
+  std::nth_element(told.begin(), quartile, told.end());
+  const auto mid = dof.begin() + static_cast<std::ptrdiff_t>(dof.size() / 2);
+  std::nth_element(dof.begin(), mid, dof.end());
+  const double v = 2 / (9 * *mid), z = -0.6745;  // z: the standard normal's lower quartile
+  const double cube = 1 - v + z * std::sqrt(v);
+  return *quartile / std::sqrt(cube * cube * cube);
 }
 
 // p moved along `normal` onto the weighted least-squares quadric height field over the plane
@@ -147,7 +163,7 @@ NoiseSigma noise_sigma(const KdTree& tree, double spacing, const std::vector<std
   const double min_radius = 2.5 * spacing, max_radius = 16 * spacing;
   double radius = min_radius;
   for (int round = 1; round <= 8; ++round) {
-    out.sigma = median_residual(tree, sample, radius, skip);
+    out.sigma = noise_from_residuals(tree, sample, radius, skip);
     out.radius = radius;
     out.rounds = round;
     const double next = std::clamp(4 * out.sigma, min_radius, max_radius);

@@ -19,11 +19,12 @@ struct NoiseSigma {
 };
 
 // The noise of the points of `tree`'s cloud whose `skip` flag is 0 (skip may be empty: none
-// skipped). Over an evenly strided sample of at most 4096 of them: the median RMS residual of a
-// quadric height field (6 degrees of freedom removed) fitted over the points within a radius R,
-// where R starts at 2.5 spacings and then follows 4 x the noise found, until it settles (at
-// most 8 rounds, R at most 16 spacings). A small R under large noise sees a blob and reads too
-// little noise; the search stops where the disc is wide enough for the noise it measures.
+// skipped). Over an evenly strided sample of at most 4096 of them: the RMS residual of a quadric
+// height field (6 degrees of freedom removed) fitted over the points within a radius R of each
+// along its plane; the noise is their lower quartile, scaled to what the quartile of pure
+// Gaussian noise would be (structure the quadric cannot follow only adds to a residual). R starts
+// at 2.5 spacings and then follows 4 x the noise found, until it settles (at most 8 rounds, R at
+// most 16 spacings): a small R under large noise sees a blob and reads too little noise.
 // Deterministic. Throws Error for a spacing that is not positive and finite.
 NoiseSigma noise_sigma(const KdTree& tree, double spacing, const std::vector<std::uint8_t>& skip = {});
 
