@@ -1,7 +1,7 @@
 find_package(GTest REQUIRED)
 file(GLOB CLOUDCURVES_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 if(NOT TARGET cloudcurves_server)
-  list(FILTER CLOUDCURVES_TEST_SOURCES EXCLUDE REGEX "serve_test\\.cpp$")
+  list(FILTER CLOUDCURVES_TEST_SOURCES EXCLUDE REGEX "serve_[a-z_]*test\\.cpp$")
 endif()
 add_executable(cloudcurves_tests ${CLOUDCURVES_TEST_SOURCES})
 target_include_directories(cloudcurves_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})

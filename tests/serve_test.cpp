@@ -1,25 +1,18 @@
 // `cloudcurves serve` through its HTTP API, in process on an ephemeral port: every endpoint with
 // valid and invalid requests, size limits, path traversal, Host/Origin checks, concurrency of
-// several clients and a long feature job that must not block other requests.
-//
-// Eigen comes before httplib.h, whose <resolv.h> defines a macro `_res` that breaks Eigen.
+// several clients and a long feature job that must not block other requests. What the server
+// refuses and bounds (docs/reliability.md, "The local server") is in serve_access_test.cpp,
+// serve_limits_test.cpp and serve_requests_test.cpp.
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/sample/analytic.h>
 
-#include "server.h"
-
-#include <arpa/inet.h>
-#include <gtest/gtest.h>
-#include <httplib.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
+#include "support/serve_fixture.h"
 
 #include <atomic>
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <algorithm>
 #include <condition_variable>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -27,68 +20,9 @@
 
 using nlohmann::json;
 namespace srv = cloudcurves::server;
+using namespace cloudcurves::test;
 
 namespace {
-
-// The plane z = 0 sampled on a unit grid over [0, 100]^2, world-shifted by `origin`.
-cloudcurves::Cloud plane_cloud(const cloudcurves::Vec3d& origin = cloudcurves::Vec3d::Zero()) {
-  cloudcurves::Cloud c;
-  for (int i = 0; i <= 100; ++i)
-    for (int j = 0; j <= 100; ++j) c.points.emplace_back(float(i), float(j), 0.f);
-  c.origin = origin;
-  return c;
-}
-
-const std::string kJsonType = "application/json";
-
-class Serve : public ::testing::Test {
- protected:
-  void start(srv::ServerOptions options = {}, const cloudcurves::Vec3d& origin = cloudcurves::Vec3d::Zero()) {
-    options.port = 0;
-    server_ = std::make_unique<srv::Server>(plane_cloud(origin), "plane.xyz", options);
-    server_->start();
-    port_ = server_->port();
-  }
-  void SetUp() override {}
-  void TearDown() override {
-    if (server_) {
-      // Whatever a test sent, the server still answers.
-      auto r = client().Get("/api/info");
-      ASSERT_TRUE(r) << "server stopped answering";
-      EXPECT_EQ(r->status, 200);
-      server_->stop();
-      server_.reset();
-    }
-  }
-  httplib::Client client() const {
-    httplib::Client c("127.0.0.1", port_);
-    c.set_read_timeout(30);
-    return c;
-  }
-  httplib::Result post(const std::string& path, const std::string& body) const {
-    return client().Post(path.c_str(), body, kJsonType.c_str());
-  }
-  httplib::Result put(const std::string& path, const std::string& body) const {
-    return client().Put(path.c_str(), body, kJsonType.c_str());
-  }
-  static json body(const httplib::Result& r) { return json::parse(r->body); }
-  // Asserts a JSON error with `status` whose path is `pointer` (when given).
-  static void expect_error(const httplib::Result& r, int status, const std::string& pointer = "",
-                           const std::string& words = "") {
-    ASSERT_TRUE(r);
-    EXPECT_EQ(r->status, status) << r->body;
-    const json j = json::parse(r->body);
-    ASSERT_TRUE(j.contains("error")) << r->body;
-    if (!pointer.empty()) {
-      EXPECT_EQ(j.value("path", ""), pointer) << r->body;
-    }
-    if (!words.empty()) {
-      EXPECT_NE(j["error"].get<std::string>().find(words), std::string::npos) << r->body;
-    }
-  }
-  std::unique_ptr<srv::Server> server_;
-  int port_ = 0;
-};
 
 const char* kCurve = R"({"vertices": [[10, 10, 5], [50, 30, 5], [90, 20, 5]], "direction": [0, 0, -1]})";
 
@@ -388,26 +322,6 @@ TEST_F(Serve, ExportsEveryFormat) {
   expect_error(client().Get("/api/export?format=obj&ids=c2"), 409);
 }
 
-// Sends raw bytes (no client-side normalisation of the path) and returns the whole answer.
-std::string raw_request(int port, const std::string& request) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<std::uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    close(fd);
-    return {};
-  }
-  (void)!write(fd, request.data(), request.size());
-  std::string out;
-  char buf[4096];
-  ssize_t n;
-  while ((n = read(fd, buf, sizeof buf)) > 0) out.append(buf, static_cast<std::size_t>(n));
-  close(fd);
-  return out;
-}
-
 TEST_F(Serve, ServesOnlyTheAssetTable) {
   static const unsigned char index[] = "<html>the app</html>";
   static const unsigned char js[] = "console.log(1)";
@@ -428,8 +342,8 @@ TEST_F(Serve, ServesOnlyTheAssetTable) {
                            "/api/../../../etc/passwd", "/index.html/../../../../etc/passwd", "//etc/passwd",
                            "/etc/passwd", "/app.js%00.html", "/app.js/", "/APP.JS", "/proc/self/environ",
                            "/api/curves/..%2f..%2fetc%2fpasswd"}) {
-    const std::string answer = raw_request(port_, std::string("GET ") + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\n"
-                                                                               "Connection: close\r\n\r\n");
+    const std::string answer =
+        raw_request(port_, std::string("GET ") + path + " HTTP/1.1\r\n" + host_and_token() + "Connection: close\r\n\r\n");
     ASSERT_FALSE(answer.empty()) << path;
     const std::string status_line = answer.substr(0, answer.find("\r\n"));
     EXPECT_TRUE(status_line.find(" 404 ") != std::string::npos || status_line.find(" 400 ") != std::string::npos)
@@ -450,17 +364,6 @@ TEST_F(Serve, WithoutAFrontEndServesThePlaceholderPage) {
   EXPECT_NE(r->body.find("scripts/web.sh"), std::string::npos);
   expect_error(client().Get("/app.js"), 404);
   EXPECT_EQ(client().Get("/api/info")->status, 200);
-}
-
-TEST_F(Serve, RefusesForeignHostsAndOrigins) {
-  start();
-  auto c = client();
-  expect_error(c.Get("/api/info", {{"Host", "evil.example:8080"}}), 403, "", "Host");
-  expect_error(c.Get("/", {{"Host", "attacker.test"}}), 403);
-  expect_error(c.Post("/api/curves", {{"Origin", "http://evil.example"}}, "{}", kJsonType.c_str()), 403, "", "cross-origin");
-  const std::string self = "http://127.0.0.1:" + std::to_string(port_);
-  EXPECT_EQ(c.Post("/api/curves", {{"Origin", self}}, "{}", kJsonType.c_str())->status, 201);
-  EXPECT_EQ(c.Get("/api/info", {{"Host", "localhost:" + std::to_string(port_)}})->status, 200);
 }
 
 TEST_F(Serve, FeatureEndpointsAnswer501WithoutABackend) {
@@ -547,7 +450,7 @@ struct GatedBackend : srv::FeatureBackend {
     progress("slicing", 0.25);
     std::unique_lock<std::mutex> lock(m);
     while (!released && !cancelled) cv.wait_for(lock, std::chrono::milliseconds(5));
-    if (params.sigma > 10) throw cloudcurves::Error("sigma too large for this test backend");
+    if (params.sigma > 5) throw cloudcurves::Error("sigma too large for this test backend");
     srv::FeatureResult r;
     r.lines.push_back({"ridge", {{10, 10, 0}, {20, 10, 0}, {30, 12, 0}}, params.sigma});
     r.lines.push_back({"valley", {{10, 50, 0}, {40, 50, 0}}, -params.sigma});
@@ -626,7 +529,7 @@ TEST_F(Serve, FeatureJobsRunBesideOtherRequests) {
   EXPECT_EQ(count_l(client().Get("/api/export?format=obj")->body), 3u);
   EXPECT_EQ(count_l(client().Get("/api/export?format=obj&lines=0")->body), 1u);
   // A job whose backend throws fails with the message.
-  r = post("/api/features", R"({"sigma": 20})");
+  r = post("/api/features", R"({"sigma": 8})");
   const std::uint64_t third = body(r)["job"];
   for (int i = 0; i < 300; ++i) {
     job = body(client().Get(("/api/features/jobs/" + std::to_string(third)).c_str()));
@@ -647,7 +550,7 @@ TEST(ServeSetup, RefusesAnEmptyCloudAndABusyPort) {
   o.port = a.port();
   srv::Server b(plane_cloud(), "b", o);
   EXPECT_THROW(b.bind(), cloudcurves::Error);
-  EXPECT_EQ(a.url(), "http://127.0.0.1:" + std::to_string(a.port()) + "/");
+  EXPECT_EQ(a.url(), "http://127.0.0.1:" + std::to_string(a.port()) + "/?token=" + a.token());
 }
 
 TEST(ServeFeatures, TheLibraryBackendFindsTheEdgesOfABox) {
@@ -662,6 +565,7 @@ TEST(ServeFeatures, TheLibraryBackendFindsTheEdgesOfABox) {
   server.start();
   httplib::Client c("127.0.0.1", server.port());
   c.set_read_timeout(60);
+  c.set_bearer_token_auth(server.token());
   auto run = [&](const std::string& params) {
     auto r = c.Post("/api/features", params, kJsonType.c_str());
     EXPECT_TRUE(r && r->status == 202) << (r ? r->body : "no answer");

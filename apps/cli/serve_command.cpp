@@ -1,5 +1,6 @@
-// `cloudcurves serve CLOUD [--port P] [--host H] [--open]`: loads the cloud once and serves the web
-// app and its JSON API (apps/server, docs/web.md) until Ctrl-C.
+// `cloudcurves serve CLOUD [--port P] [--host H] [--open] [--token T | --no-token]`: loads the cloud
+// once and serves the web app and its JSON API (apps/server, docs/web.md) until Ctrl-C. The API
+// wants the run's secret token, which the printed address carries.
 #include <cstdio>
 
 #include "cli_common.h"
@@ -14,6 +15,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "access.h"
 #include "server.h"
 
 extern char** environ;
@@ -25,7 +27,8 @@ namespace {
 struct ServeCommandOptions {
   std::string cloud, host = "127.0.0.1";
   int port = 8080;
-  bool open = false, log = false;
+  bool open = false, log = false, no_token = false;
+  std::string token;
   double max_body_mb = 8;
   InputOptions input;
 };
@@ -44,6 +47,8 @@ void open_browser(const std::string& url, const GlobalOptions& global) {
 int run_serve(const ServeCommandOptions& o, const GlobalOptions& global) {
   if (!(o.max_body_mb > 0 && o.max_body_mb <= 1024))
     throw Error("serve: --max-body-mb=" + std::to_string(o.max_body_mb) + " is outside (0, 1024]");
+  if (!o.token.empty() && !server::valid_token(o.token))
+    throw Error("serve: --token must be 1 to 256 of A-Z a-z 0-9 . _ ~ - (it goes into the address as it is)");
   // Ctrl-C and SIGTERM are taken by a waiting thread (blocked here before any thread starts, so
   // every thread inherits the mask), which stops the server cleanly.
   sigset_t stop_signals;
@@ -59,13 +64,17 @@ int run_serve(const ServeCommandOptions& o, const GlobalOptions& global) {
   options.port = o.port;
   options.max_body_bytes = static_cast<std::size_t>(o.max_body_mb * 1024 * 1024);
   options.log_requests = o.log;
+  options.token = o.token;
+  options.require_token = !o.no_token;
   const std::size_t n = loaded.cloud.size();
   server::Server server(std::move(loaded.cloud), std::filesystem::path(o.cloud).filename().string(), options);
   server.bind();
   std::printf("cloudcurves: serving %s (%zu points) at %s  (Ctrl-C stops)\n", o.cloud.c_str(), n, server.url().c_str());
   std::fflush(stdout);
-  if (o.host != "127.0.0.1" && o.host != "localhost" && o.host != "::1")
-    warn(global, "--host " + o.host + ": the server is reachable from other computers; it has no authentication");
+  if (!server::is_loopback_address(o.host))
+    warn(global, "--host " + o.host + ": the server is reachable from other computers, over plain HTTP" +
+                     (o.no_token ? ", and --no-token lets anyone who reaches it read the cloud and change the curves"
+                                 : "; anyone who sees the address (its token) can use it"));
   if (o.open) open_browser(server.url(), global);
 
   std::atomic<bool> signalled{false};
@@ -94,6 +103,11 @@ Command add_serve_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_flag("--open", options->open, "Open the page in the desktop's browser (xdg-open)");
   sub->add_option("--max-body-mb", options->max_body_mb, "Largest request body accepted, MiB")->capture_default_str();
   sub->add_flag("--log", options->log, "Print one line per request on stderr");
+  auto* token = sub->add_option("--token", options->token,
+                                "The secret every API call must carry (default: a random one per run, printed in the address)")
+                    ->envname("CLOUDCURVES_TOKEN");
+  sub->add_flag("--no-token", options->no_token, "Serve the API without a token (scripts on a computer of your own)")
+      ->excludes(token);
   options->input.add_to(*sub);
   return {sub, [options, &global] { return run_serve(*options, global); }};
 }

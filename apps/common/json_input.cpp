@@ -1,5 +1,6 @@
 #include "json_input.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -19,7 +20,34 @@ nlohmann::json parse(std::string_view text, const std::string& source) {
     throw JsonError(source, "", "invalid JSON: a number is out of range");
   }
 }
+// A bound as people write it: 0.5, 100, 1e-06.
+std::string bound_text(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
+// A key as a JSON pointer token (RFC 6901: "~" is "~0", "/" is "~1").
+std::string pointer_token(const std::string& key) {
+  std::string out;
+  for (char c : key) {
+    if (c == '~') out += "~0";
+    else if (c == '/') out += "~1";
+    else out += c;
+  }
+  return out;
+}
 }  // namespace
+
+bool Interval::contains(double v) const {
+  return (open_min ? v > min : v >= min) && (open_max ? v < max : v <= max);
+}
+
+std::string Interval::text() const {
+  if (std::isinf(max)) return (open_min ? "> " : ">= ") + bound_text(min);
+  if (std::isinf(min)) return (open_max ? "< " : "<= ") + bound_text(max);
+  return (open_min ? "(" : "[") + bound_text(min) + ", " + bound_text(max) + (open_max ? ")" : "]");
+}
 
 JsonInput::JsonInput(const std::string& path) : path_(path) {
   std::error_code ec;
@@ -41,6 +69,19 @@ JsonInput JsonInput::from_text(std::string_view text, std::string source) {
 
 void JsonInput::fail(const std::string& where, const std::string& what) const { throw JsonError(path_, where, what); }
 
+void JsonInput::allow_members(const nlohmann::json& j, const std::string& where,
+                              std::initializer_list<std::string_view> known) const {
+  if (!strict_ || !j.is_object()) return;
+  for (const auto& item : j.items()) {
+    if (std::find(known.begin(), known.end(), item.key()) != known.end()) continue;
+    std::string names;
+    for (std::string_view k : known) names += (names.empty() ? "" : ", ") + std::string(k);
+    // The key is quoted as JSON, so control characters in it reach no terminal raw.
+    fail(where + "/" + pointer_token(item.key()),
+         "unknown member " + nlohmann::json(item.key()).dump() + " (expected " + names + ")");
+  }
+}
+
 const nlohmann::json& JsonInput::member(const nlohmann::json& j, const std::string& where, const std::string& key) const {
   if (!j.is_object()) fail(where, "expected an object");
   const auto it = j.find(key);
@@ -60,13 +101,21 @@ double JsonInput::number(const nlohmann::json& j, const std::string& where) cons
   return v;
 }
 
+double JsonInput::number(const nlohmann::json& j, const std::string& where, const Interval& range) const {
+  const double v = number(j, where);
+  if (!range.contains(v)) fail(where, j.dump() + " is outside " + range.text());
+  return v;
+}
+
 long long JsonInput::integer(const nlohmann::json& j, const std::string& where, long long min, long long max) const {
   if (!j.is_number_integer()) fail(where, "expected an integer");
-  const long long v = j.is_number_unsigned() && j.get<unsigned long long>() > static_cast<unsigned long long>(max)
-                          ? max + 1  // out of range; keeps the check below simple
-                          : j.get<long long>();
-  if (v < min || v > max) fail(where, std::to_string(v) + " is outside [" + std::to_string(min) + ", " + std::to_string(max) + "]");
-  return v;
+  // An unsigned value above max may not fit a long long: compare it as sent.
+  const bool in_range = j.is_number_unsigned()
+                            ? max >= 0 && j.get<unsigned long long>() <= static_cast<unsigned long long>(max) &&
+                                  static_cast<long long>(j.get<unsigned long long>()) >= min
+                            : j.get<long long>() >= min && j.get<long long>() <= max;
+  if (!in_range) fail(where, j.dump() + " is outside [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+  return j.get<long long>();
 }
 
 const std::string& JsonInput::string(const nlohmann::json& j, const std::string& where) const {

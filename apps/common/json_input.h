@@ -6,6 +6,8 @@
 #include <cloudcurves/core/error.h>
 
 #include <array>
+#include <initializer_list>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
@@ -27,6 +29,16 @@ class JsonError : public Error {
   std::string pointer_, detail_;
 };
 
+// The values a number may take, for range checks whose message quotes the value sent and the range:
+// "/slice_spacings: 1e-09 is outside [0.5, 100]".
+struct Interval {
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
+  bool open_min = false, open_max = false;  // true: the bound itself is outside
+  bool contains(double v) const;
+  std::string text() const;  // "[0.5, 100]", "(0, 1000]", ">= 0"
+};
+
 class JsonInput {
  public:
   // Reads and parses a file. Throws Error for a missing or oversized (> 256 MB) file, JsonError
@@ -41,6 +53,16 @@ class JsonInput {
   const nlohmann::json& root() const { return root_; }
   const std::string& path() const { return path_; }
 
+  // From now on members that no parser reads are refused (see allow_members): the server asks
+  // this, so that a misspelt key ("sigmaa") is an error instead of a silent default.
+  JsonInput& refuse_unknown_members() {
+    strict_ = true;
+    return *this;
+  }
+  // With refuse_unknown_members(): throws JsonError at `where`/KEY for the first member of the
+  // object `j` not in `known`. Does nothing otherwise, or when `j` is not an object.
+  void allow_members(const nlohmann::json& j, const std::string& where, std::initializer_list<std::string_view> known) const;
+
   [[noreturn]] void fail(const std::string& where, const std::string& what) const;
   // The member `key` of object `j` at JSON path `where`; Error when absent (or j not an object).
   const nlohmann::json& member(const nlohmann::json& j, const std::string& where, const std::string& key) const;
@@ -48,7 +70,9 @@ class JsonInput {
   Vec3d vec3(const nlohmann::json& j, const std::string& where) const;
   // A finite number (a number too large for a double, e.g. 1e999, is refused as not finite).
   double number(const nlohmann::json& j, const std::string& where) const;
-  // An integer in [min, max].
+  // A finite number in `range`; the message quotes the number as sent.
+  double number(const nlohmann::json& j, const std::string& where, const Interval& range) const;
+  // An integer in [min, max]; the message quotes the integer as sent.
   long long integer(const nlohmann::json& j, const std::string& where, long long min, long long max) const;
   const std::string& string(const nlohmann::json& j, const std::string& where) const;
   bool boolean(const nlohmann::json& j, const std::string& where) const;
@@ -65,6 +89,7 @@ class JsonInput {
   JsonInput() = default;
   std::string path_;
   nlohmann::json root_;
+  bool strict_ = false;
 };
 
 }  // namespace cloudcurves::app

@@ -35,6 +35,7 @@ DrawMode parse_mode_name(const std::string& name) {
 nlohmann::json vec3_json(const Vec3d& p) { return {p.x(), p.y(), p.z()}; }
 
 Camera parse_camera(const JsonInput& in, const nlohmann::json& j, const std::string& where) {
+  in.allow_members(j, where, {"view", "projection", "viewport"});
   Camera c;
   c.view = in.numbers<16>(in.member(j, where, "view"), where + "/view");
   c.projection = in.numbers<16>(in.member(j, where, "projection"), where + "/projection");
@@ -66,6 +67,7 @@ std::vector<Ray> parse_rays(const JsonInput& in, const nlohmann::json& list, con
   rays.reserve(list.size());
   for (std::size_t i = 0; i < list.size(); ++i) {
     const std::string at = where + "/" + std::to_string(i);
+    in.allow_members(list[i], at, {"p", "n"});
     Ray r;
     r.origin = in.vec3(in.member(list[i], at, "p"), at + "/p");
     r.direction = in.vec3(in.member(list[i], at, "n"), at + "/n");

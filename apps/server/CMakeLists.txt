@@ -23,7 +23,8 @@ add_custom_target(cloudcurves_web_assets ALL
   COMMENT "Front end: bundle with esbuild (when available) and embed"
   VERBATIM)
 
-add_library(cloudcurves_server STATIC server.cpp curve_store.cpp feature_jobs.cpp feature_backend.cpp assets.cpp ${assets_cpp})
+add_library(cloudcurves_server STATIC server.cpp access.cpp connection_guard.cpp request_body.cpp request_form.cpp
+  request_log.cpp request_params.cpp curve_store.cpp feature_jobs.cpp feature_backend.cpp assets.cpp ${assets_cpp})
 add_dependencies(cloudcurves_server cloudcurves_web_assets)
 target_include_directories(cloudcurves_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cloudcurves_server PUBLIC cloudcurves cloudcurves_app_common

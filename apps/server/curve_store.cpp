@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <regex>
 
 #include "http_error.h"
 #include "requests.h"
@@ -24,58 +23,8 @@ const char* method_name(ProjectionMethod m) { return m == ProjectionMethod::pape
 CurveStore::CurveStore(const ProjectionContext& context, const CurveLimits& limits)
     : context_(context), limits_(limits) {}
 
-bool CurveStore::valid_id(const std::string& id) {
-  static const std::regex pattern("[A-Za-z0-9_.-]{1,64}");
-  return std::regex_match(id, pattern);
-}
-
 CurveSpec CurveStore::parse(const app::JsonInput& in, const nlohmann::json& j, const std::string& where) const {
-  if (!j.is_object()) in.fail(where, "expected an object");
-  // A curve may be empty while the designer places its first vertex.
-  nlohmann::json item = j;
-  item.erase("id");
-  if (!item.contains("pixels") && !item.contains("vertices")) item["vertices"] = nlohmann::json::array();
-  if (!item.contains("pixels") && !item.contains("directions") && !item.contains("direction"))
-    item["directions"] = nlohmann::json::array();
-  app::DesignEntry entry;
-  if (item.contains("pixels")) {
-    // {"camera", "pixels"}: the camera sits beside the pixels (a DESIGN.json has it at the top).
-    if (!j.contains("camera")) in.fail(where + "/pixels", "pixels need a \"camera\" beside them");
-    const app::Camera camera = app::parse_camera(in, j["camera"], where + "/camera");
-    entry.polyline = design_from_rays(app::rays_from_pixels(in, camera, item["pixels"], where + "/pixels"));
-  } else {
-    entry = app::parse_polyline(in, item, where, nullptr, 0);
-  }
-  if (j.contains("id")) entry.id = in.string(j["id"], where + "/id");
-  CurveSpec spec;
-  spec.id = entry.id;
-  if (!spec.id.empty() && !valid_id(spec.id)) in.fail(where + "/id", "expected 1 to 64 of A-Z a-z 0-9 _ . -");
-  spec.vertices = std::move(entry.polyline.vertices);
-  spec.directions = std::move(entry.polyline.directions);
-  if (spec.directions.size() == 1) spec.directions.resize(spec.vertices.size(), spec.directions[0]);
-  if (spec.vertices.size() > limits_.max_vertices)
-    in.fail(where + "/vertices", std::to_string(spec.vertices.size()) + " vertices; at most " +
-                                     std::to_string(limits_.max_vertices) + " per curve");
-  if (j.contains("mode")) {
-    try {
-      spec.mode = app::parse_mode_name(in.string(j["mode"], where + "/mode"));
-    } catch (const app::JsonError&) {
-      throw;
-    } catch (const Error& e) {
-      in.fail(where + "/mode", e.what());
-    }
-  }
-  if (j.contains("gamma")) {
-    spec.gamma = in.number(j["gamma"], where + "/gamma");
-    if (!(spec.gamma >= 0 && spec.gamma <= 1)) in.fail(where + "/gamma", "outside [0, 1]");
-  }
-  if (j.contains("degree")) spec.degree = static_cast<int>(in.integer(j["degree"], where + "/degree", 1, 15));
-  if (j.contains("method")) {
-    const std::string& m = in.string(j["method"], where + "/method");
-    if (m != "paper" && m != "robust") in.fail(where + "/method", "expected \"paper\" or \"robust\"");
-    spec.method = m == "paper" ? ProjectionMethod::paper : ProjectionMethod::robust;
-  }
-  return spec;
+  return parse_curve_spec(in, j, where, limits_.max_vertices);
 }
 
 CurveStore::Drawn CurveStore::draw(const CurveSpec& spec, std::uint64_t revision) const {

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "json_input.h"
+#include "request_params.h"
 
 namespace cloudcurves::server {
 
@@ -24,24 +25,12 @@ struct CurveLimits {
   std::size_t max_nodes = 100000;    // DrawOptions::max_nodes
 };
 
-struct CurveSpec {
-  std::string id;                   // [A-Za-z0-9_.-]{1,64}; empty on create: the store names it
-  std::vector<Vec3d> vertices;      // world coordinates; 0 or 1 vertices is an incomplete curve
-  std::vector<Vec3d> directions;    // one per vertex
-  DrawMode mode = DrawMode::smooth_spline;
-  double gamma = 0.5;
-  int degree = 3;
-  ProjectionMethod method = ProjectionMethod::robust;
-};
-
 class CurveStore {
  public:
   // `context` (the loaded cloud's) must outlive the store.
   CurveStore(const ProjectionContext& context, const CurveLimits& limits);
 
-  // A curve request: {"id"?, "vertices", "directions" | "direction", "mode"?, "gamma"?,
-  // "degree"?, "method"?} or {"camera", "pixels"} instead of vertices and directions. Throws
-  // JsonError naming the faulty value.
+  // parse_curve_spec (request_params.h) with this store's vertex limit.
   CurveSpec parse(const app::JsonInput& in, const nlohmann::json& j, const std::string& where) const;
 
   // Each returns the curve as stored afterwards (see curve_json). Throw HttpError: 404 unknown
@@ -59,8 +48,6 @@ class CurveStore {
 
   // The drawn curves with at least 2 points, for write_curves; `ids` empty: all.
   std::vector<ExportedCurve> exported(const std::vector<std::string>& ids) const;
-
-  static bool valid_id(const std::string& id);
 
  private:
   struct Drawn {

@@ -18,8 +18,14 @@
 #include <sstream>
 #include <thread>
 
+#include "access.h"
+#include "connection_guard.h"
 #include "curve_store.h"
 #include "http_error.h"
+#include "request_body.h"
+#include "request_form.h"
+#include "request_log.h"
+#include "request_params.h"
 #include "requests.h"
 
 namespace cloudcurves::server {
@@ -30,9 +36,11 @@ namespace {
 
 constexpr const char* kJson = "application/json";
 
+// Strings from the request (a path, a query value) may hold bytes that are not UTF-8: they are
+// replaced, never a reason to fail.
 void send_json(httplib::Response& res, const nlohmann::json& j, int status = 200) {
   res.status = status;
-  res.set_content(j.dump(), kJson);
+  res.set_content(j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), kJson);
 }
 
 // {"error": message, "status": status, "path": JSON pointer of the faulty value ("" = the whole
@@ -41,19 +49,6 @@ void send_error(httplib::Response& res, int status, const std::string& message, 
   nlohmann::json j = {{"error", message}, {"status", status}};
   if (pointer != nullptr) j["path"] = *pointer;
   send_json(res, j, status);
-}
-
-bool is_loopback_host(const std::string& host) {
-  return host == "localhost" || host == "::1" || host == "[::1]" || host.rfind("127.", 0) == 0;
-}
-
-// The host part of a Host header ("127.0.0.1:8080" -> "127.0.0.1", "[::1]:80" -> "[::1]").
-std::string host_of(const std::string& header) {
-  if (!header.empty() && header[0] == '[') {
-    const auto end = header.find(']');
-    return end == std::string::npos ? header : header.substr(0, end + 1);
-  }
-  return header.substr(0, header.find(':'));
 }
 
 // A positive integer query parameter, or `fallback` when absent.
@@ -87,63 +82,6 @@ std::vector<std::string> split_ids(const std::string& s) {
   return ids;
 }
 
-FeatureParams parse_feature_params(const app::JsonInput& in) {
-  const nlohmann::json& j = in.root();
-  if (!j.is_object()) in.fail("", "expected an object");
-  FeatureParams p;
-  if (j.contains("sigma")) {
-    p.sigma = in.number(j["sigma"], "/sigma");
-    if (p.sigma < 0) in.fail("/sigma", "must be >= 0");
-  }
-  if (j.contains("sigma_factor")) {
-    p.sigma_factor = in.number(j["sigma_factor"], "/sigma_factor");
-    if (!(p.sigma_factor >= 0.01 && p.sigma_factor <= 100)) in.fail("/sigma_factor", "expected [0.01, 100]");
-  }
-  if (j.contains("neighbours")) p.neighbours = static_cast<int>(in.integer(j["neighbours"], "/neighbours", 7, 200));
-  if (j.contains("slice_spacings")) {
-    p.slice_spacings = in.number(j["slice_spacings"], "/slice_spacings");
-    if (!(p.slice_spacings > 0 && p.slice_spacings <= 1000)) in.fail("/slice_spacings", "expected (0, 1000]");
-  }
-  if (j.contains("smoothing_iterations"))
-    p.smoothing_iterations = static_cast<int>(in.integer(j["smoothing_iterations"], "/smoothing_iterations", -1, 100));
-  if (j.contains("angle_deg")) {
-    p.angle_deg = in.number(j["angle_deg"], "/angle_deg");
-    if (!(p.angle_deg >= 0 && p.angle_deg < 180)) in.fail("/angle_deg", "expected [0, 180)");
-  }
-  if (j.contains("min_length_spacings")) {
-    p.min_length_spacings = in.number(j["min_length_spacings"], "/min_length_spacings");
-    if (p.min_length_spacings < 0) in.fail("/min_length_spacings", "must be >= 0");
-  }
-  if (j.contains("axes") && j["axes"].is_string()) {
-    if (j["axes"].get<std::string>() != "local") in.fail("/axes", "expected \"local\" or an array of \"x\", \"y\", \"z\"");
-  } else if (j.contains("axes")) {
-    p.local_axes = false;
-    const auto& a = in.array(j["axes"], "/axes");
-    p.axes[0] = p.axes[1] = p.axes[2] = false;
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      const std::string& name = in.string(a[i], "/axes/" + std::to_string(i));
-      if (name != "x" && name != "y" && name != "z") in.fail("/axes/" + std::to_string(i), "expected \"x\", \"y\" or \"z\"");
-      p.axes[name[0] - 'x'] = true;
-    }
-    if (!p.axes[0] && !p.axes[1] && !p.axes[2]) in.fail("/axes", "no axis");
-  }
-  return p;
-}
-
-nlohmann::json params_json(const FeatureParams& p) {
-  nlohmann::json axes = nlohmann::json::array();
-  for (int a = 0; a < 3; ++a)
-    if (p.axes[a]) axes.push_back(std::string(1, static_cast<char>('x' + a)));
-  return {{"sigma", p.sigma},
-          {"sigma_factor", p.sigma_factor},
-          {"neighbours", p.neighbours},
-          {"slice_spacings", p.slice_spacings},
-          {"axes", p.local_axes ? nlohmann::json("local") : axes},
-          {"smoothing_iterations", p.smoothing_iterations},
-          {"angle_deg", p.angle_deg},
-          {"min_length_spacings", p.min_length_spacings}};
-}
-
 nlohmann::json job_json(const JobSnapshot& s) {
   nlohmann::json j = {{"id", s.id},         {"state", to_string(s.state)}, {"stage", s.stage},
                       {"progress", s.progress}, {"seconds", s.seconds},     {"params", params_json(s.params)}};
@@ -173,7 +111,8 @@ struct Server::Impl {
   CurveStore curves;
   std::unique_ptr<FeatureJobs> features;
   const AssetTable* assets;
-  httplib::Server http;
+  GuardedHttpServer http;
+  AccessPolicy access;
   fs::path scratch;  // private temporary folder for exports
   std::atomic<std::uint64_t> export_counter{0};
   std::atomic<int> port{-1};
@@ -187,7 +126,14 @@ struct Server::Impl {
         tree(index_cloud(cloud)),
         context(cloud, tree),
         curves(context, CurveLimits{options.max_curves, options.max_vertices, options.max_curve_nodes}),
-        assets(options.assets ? options.assets : &embedded_assets()) {
+        assets(options.assets ? options.assets : &embedded_assets()),
+        http(options.connections) {
+    access.bind_host = options.host;
+    if (options.require_token) {
+      if (!options.token.empty() && !valid_token(options.token))
+        throw Error("serve: the token must be 1 to 256 of A-Z a-z 0-9 . _ ~ -");
+      access.token = options.token.empty() ? random_token() : options.token;
+    }
     FeatureBackendFactory factory = options.features ? options.features : make_feature_backend();
     if (factory) {
       std::unique_ptr<FeatureBackend> backend = factory(cloud, tree);
@@ -201,15 +147,17 @@ struct Server::Impl {
     if (!scratch.empty()) fs::remove_all(scratch, ec);
   }
 
-  // Runs a handler, turning exceptions into JSON errors; the server keeps running whatever it throws.
+  // Runs a handler, turning exceptions into JSON errors; the server keeps running whatever it
+  // throws. A body left unread when it fails closes the connection after the answer.
   template <class F>
-  httplib::Server::Handler guard(F f) {
-    return [this, f](const httplib::Request& req, httplib::Response& res) {
+  void answer(const httplib::Request& req, httplib::Response& res, const bool& body_read, F f) noexcept {
+    try {
       try {
-        check_request(req);
-        f(req, res);
+        f();
+        return;
       } catch (const HttpError& e) {
         send_error(res, e.status(), e.what(), e.pointer().empty() ? nullptr : &e.pointer());
+        if (e.status() == 401) res.set_header("WWW-Authenticate", "Bearer realm=\"cloudcurves\"");
       } catch (const app::JsonError& e) {
         send_error(res, 400, e.what(), &e.pointer());
       } catch (const Error& e) {
@@ -219,28 +167,48 @@ struct Server::Impl {
       } catch (const std::exception& e) {
         send_error(res, 500, std::string("internal error: ") + e.what());
       }
+      if (!body_read && has_body(req)) GuardedHttpServer::close_after_response(res);
+    } catch (...) {
+      res.status = 500;  // not even the error could be written
+    }
+  }
+
+  // A handler of a request without a body (GET, DELETE).
+  template <class F>
+  httplib::Server::Handler guard(F f) {
+    return [this, f](const httplib::Request& req, httplib::Response& res) {
+      const bool body_read = false;
+      answer(req, res, body_read, [&] { f(req, res); });
     };
   }
 
-  void check_request(const httplib::Request& req) const {
-    if (is_loopback_host(options.host)) {
-      const std::string host = host_of(req.get_header_value("Host"));
-      if (!is_loopback_host(host))
-        throw HttpError(403, "Host \"" + req.get_header_value("Host") + "\" is not this computer (the server answers " +
-                                 "loopback names only)");
-    }
-    if (req.method == "POST" || req.method == "PUT" || req.method == "DELETE") {
-      if (req.has_header("Origin")) {
-        const std::string origin = req.get_header_value("Origin");
-        if (origin != "http://" + req.get_header_value("Host"))
-          throw HttpError(403, "cross-origin request from \"" + origin + "\" refused");
-      }
-      if (req.method != "DELETE" && req.get_header_value("Content-Type").rfind(kJson, 0) != 0)
-        throw HttpError(415, "expected Content-Type: application/json");
-    }
+  // A handler of a JSON body (POST, PUT): reads it within max_body_bytes, parses it with unknown
+  // members refused and hands it over.
+  template <class F>
+  httplib::Server::HandlerWithContentReader with_json(F f) {
+    return [this, f](const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader) {
+      bool body_read = false;
+      answer(req, res, body_read, [&] {
+        const std::string text = read_body(req, res, reader, options.max_body_bytes);
+        body_read = true;
+        app::JsonInput in = app::JsonInput::from_text(text, "request");
+        in.refuse_unknown_members();
+        f(req, res, in);
+      });
+    };
   }
 
-  app::JsonInput body(const httplib::Request& req) const { return app::JsonInput::from_text(req.body, "request"); }
+  // Before routing, before any body is read: who asks (access.h) and how (request_form.h).
+  httplib::Server::HandlerResponse screen(const httplib::Request& req, httplib::Response& res) {
+    bool refused = true;
+    const bool body_read = false;
+    answer(req, res, body_read, [&] {
+      check_access(req, access);
+      check_form(req);
+      refused = false;
+    });
+    return refused ? httplib::Server::HandlerResponse::Handled : httplib::Server::HandlerResponse::Unhandled;
+  }
 
   const std::string& scratch_dir() {
     std::call_once(scratch_once, [this] {
@@ -370,39 +338,20 @@ struct Server::Impl {
       res.set_content(bytes, "application/octet-stream");
     }));
 
-    s.Post("/api/project", guard([this](const httplib::Request& req, httplib::Response& res) {
-      const app::JsonInput in = body(req);
-      const nlohmann::json& j = in.root();
-      if (!j.is_object()) in.fail("", "expected an object");
-      std::vector<Ray> rays;
-      const bool from_pixels = j.contains("pixels");
-      const std::size_t count = from_pixels ? in.array(j["pixels"], "/pixels").size()
-                                            : in.array(in.member(j, "", "rays"), "/rays").size();
-      if (count > options.max_rays)
-        throw HttpError(413, std::to_string(count) + " rays; at most " + std::to_string(options.max_rays),
-                        from_pixels ? "/pixels" : "/rays");
-      if (from_pixels) {
-        const app::Camera camera = app::parse_camera(in, in.member(j, "", "camera"), "/camera");
-        rays = app::rays_from_pixels(in, camera, j["pixels"], "/pixels");
-      } else {
-        rays = app::parse_rays(in, j["rays"], "/rays");
-      }
+    s.Post("/api/project", with_json([this](const httplib::Request&, httplib::Response& res, const app::JsonInput& in) {
+      const ProjectRequest request = parse_project_request(in, options.max_rays);
       ProjectionOptions po;
-      if (j.contains("method")) {
-        const std::string& m = in.string(j["method"], "/method");
-        if (m != "paper" && m != "robust") in.fail("/method", "expected \"paper\" or \"robust\"");
-        po.method = m == "paper" ? ProjectionMethod::paper : ProjectionMethod::robust;
-      }
+      po.method = request.method;
       std::vector<Ray> local;
-      local.reserve(rays.size());
-      for (const Ray& r : rays) local.push_back(world_to_local(r, cloud.origin));
+      local.reserve(request.rays.size());
+      for (const Ray& r : request.rays) local.push_back(world_to_local(r, cloud.origin));
       const std::vector<ProjectionResult> results = project_points(context, local, po);
       nlohmann::json points = nlohmann::json::array();
       for (const auto& r : results) points.push_back(app::projection_json(r, cloud.origin));
       nlohmann::json out = {{"points", std::move(points)}, {"method", to_string(po.method)}};
-      if (from_pixels) {
+      if (request.from_pixels) {
         nlohmann::json rj = nlohmann::json::array();
-        for (const Ray& r : rays)
+        for (const Ray& r : request.rays)
           rj.push_back({{"p", app::vec3_json(r.origin)}, {"n", app::vec3_json(r.direction.normalized())}});
         out["rays"] = std::move(rj);
       }
@@ -410,16 +359,14 @@ struct Server::Impl {
     }));
 
     s.Get("/api/curves", guard([this](const httplib::Request&, httplib::Response& res) { send_json(res, curves.list()); }));
-    s.Post("/api/curves", guard([this](const httplib::Request& req, httplib::Response& res) {
-      const app::JsonInput in = body(req);
+    s.Post("/api/curves", with_json([this](const httplib::Request&, httplib::Response& res, const app::JsonInput& in) {
       send_json(res, curves.create(curves.parse(in, in.root(), "")), 201);
     }));
     const std::string id_pattern = "/api/curves/([A-Za-z0-9_.-]{1,64})";
     s.Get(id_pattern, guard([this](const httplib::Request& req, httplib::Response& res) {
       send_json(res, curves.get(req.matches[1]));
     }));
-    s.Put(id_pattern, guard([this](const httplib::Request& req, httplib::Response& res) {
-      const app::JsonInput in = body(req);
+    s.Put(id_pattern, with_json([this](const httplib::Request& req, httplib::Response& res, const app::JsonInput& in) {
       send_json(res, curves.update(req.matches[1], curves.parse(in, in.root(), "")));
     }));
     s.Delete(id_pattern, guard([this](const httplib::Request& req, httplib::Response& res) {
@@ -432,20 +379,8 @@ struct Server::Impl {
       d["cloud"] = name;
       send_json(res, d);
     }));
-    s.Put("/api/design", guard([this](const httplib::Request& req, httplib::Response& res) {
-      const app::JsonInput in = body(req);
-      const nlohmann::json& j = in.root();
-      const auto& list = in.array(in.member(j, "", "polylines"), "/polylines");
-      std::vector<CurveSpec> specs;
-      for (std::size_t i = 0; i < list.size(); ++i) {
-        const std::string where = "/polylines/" + std::to_string(i);
-        nlohmann::json item = list[i];
-        // A DESIGN.json keeps one camera for all pixel polylines at the top; curves keep it beside.
-        if (item.is_object() && item.contains("pixels") && !item.contains("camera") && j.contains("camera"))
-          item["camera"] = j["camera"];
-        specs.push_back(curves.parse(in, item, where));
-      }
-      send_json(res, curves.replace_all(std::move(specs)));
+    s.Put("/api/design", with_json([this](const httplib::Request&, httplib::Response& res, const app::JsonInput& in) {
+      send_json(res, curves.replace_all(parse_design_request(in, options.max_vertices)));
     }));
 
     s.Get("/api/export", guard([this](const httplib::Request& req, httplib::Response& res) { export_curves(req, res); }));
@@ -457,9 +392,9 @@ struct Server::Impl {
       if (features->latest_done(latest)) j["latest"] = latest.id;
       send_json(res, j);
     }));
-    s.Post("/api/features", guard([this](const httplib::Request& req, httplib::Response& res) {
+    s.Post("/api/features", with_json([this](const httplib::Request&, httplib::Response& res, const app::JsonInput& in) {
       features_or_501();
-      const FeatureParams params = parse_feature_params(body(req));
+      const FeatureParams params = parse_feature_params(in, context.spacing());
       const std::uint64_t id = features->start(params);
       send_json(res, {{"job", id}, {"url", "/api/features/jobs/" + std::to_string(id)}}, 202);
     }));
@@ -489,6 +424,31 @@ struct Server::Impl {
       res.set_header("Cache-Control", "no-cache");
       res.set_content(reinterpret_cast<const char*>(a->data), a->size, a->mime);
     }));
+    // Bodies sent anywhere else are refused unread (cpp-httplib would read them whole first).
+    const auto nowhere = [this](const httplib::Request& req, httplib::Response& res, const httplib::ContentReader&) {
+      const bool body_read = false;
+      answer(req, res, body_read, [&] { throw HttpError(404, "no API endpoint " + req.method + " " + req.path); });
+    };
+    s.Post(".*", nowhere);
+    s.Put(".*", nowhere);
+    s.Delete(".*", guard([](const httplib::Request& req, httplib::Response&) -> void {
+      throw HttpError(404, "no API endpoint DELETE " + req.path);
+    }));
+
+    s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) { return screen(req, res); });
+    // Expect: 100-continue asks before sending the body: the same screening, and the size.
+    s.set_expect_100_continue_handler([this](const httplib::Request& req, httplib::Response& res) {
+      if (screen(req, res) == httplib::Server::HandlerResponse::Handled) return res.status;
+      if (req.get_header_value<std::uint64_t>("Content-Length") > options.max_body_bytes) {
+        const bool body_read = false;
+        answer(req, res, body_read, [&] {
+          GuardedHttpServer::close_after_response(res);
+          throw HttpError(413, "request body too large (at most " + std::to_string(options.max_body_bytes) + " bytes)");
+        });
+        return res.status;
+      }
+      return 100;
+    });
 
     s.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
       if (!res.body.empty()) return;
@@ -503,11 +463,12 @@ struct Server::Impl {
     });
     s.set_post_routing_handler([](const httplib::Request& req, httplib::Response& res) {
       res.set_header("X-Content-Type-Options", "nosniff");
+      res.set_header("Referrer-Policy", "no-referrer");  // the page's address holds the token
       if (req.path.rfind("/api/", 0) == 0) res.set_header("Cache-Control", "no-store");
     });
     if (options.log_requests)
       s.set_logger([](const httplib::Request& req, const httplib::Response& res) {
-        std::fprintf(stderr, "%s %s -> %d\n", req.method.c_str(), req.path.c_str(), res.status);
+        std::fprintf(stderr, "%s\n", log_line(req.method, req.path, res.status).c_str());
       });
     // httplib's default also sets SO_REUSEPORT, which lets a second server bind the same port and
     // share its connections: a second `serve` on a busy port must fail instead.
@@ -515,12 +476,7 @@ struct Server::Impl {
       int yes = 1;
       setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, reinterpret_cast<const void*>(&yes), sizeof yes);
     });
-    s.set_payload_max_length(options.max_body_bytes);
-    s.set_keep_alive_timeout(2);
-    s.set_read_timeout(10);
-    s.set_write_timeout(30);
-    const int threads = std::max(4, options.http_threads);
-    s.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<std::size_t>(threads)); };
+    s.set_payload_max_length(options.max_body_bytes);  // a second line of defence: read_body checks first
   }
 };
 
@@ -548,6 +504,7 @@ int Server::bind() {
     throw Error("serve: cannot listen on " + o.host + ":" + std::to_string(o.port) +
                 " (address in use or not this computer's; try --port 0 for any free port)");
   impl_->port = port;
+  impl_->access.port = port;
   return port;
 }
 
@@ -569,9 +526,15 @@ int Server::port() const { return impl_->port; }
 
 std::string Server::url() const {
   const std::string& h = impl_->options.host;
-  const std::string host = h == "0.0.0.0" ? "127.0.0.1" : h.find(':') != std::string::npos ? "[" + h + "]" : h;
-  return "http://" + host + ":" + std::to_string(impl_->port) + "/";
+  const std::string host = h == "0.0.0.0" ? "127.0.0.1"
+                           : h == "::"    ? "[::1]"
+                           : h.find(':') != std::string::npos ? "[" + h + "]"
+                                                              : h;
+  const std::string& token = impl_->access.token;
+  return "http://" + host + ":" + std::to_string(impl_->port) + "/" + (token.empty() ? "" : "?token=" + token);
 }
+
+const std::string& Server::token() const { return impl_->access.token; }
 
 const Cloud& Server::cloud() const { return impl_->cloud; }
 

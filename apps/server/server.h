@@ -5,18 +5,20 @@
 // curves drawn onto the cloud (SPEC A.5-A.7), design save/load, export (OBJ, PLY, JSON, SVG, DXF)
 // and feature-line jobs (feature_jobs.h; 501 until SPEC Part B is in).
 //
-// Robustness: request bodies over max_body_bytes get 413; bad JSON, non-finite numbers, unknown
-// ids and refused designs get a 4xx JSON error naming the JSON path; handlers run on a thread
-// pool, curves are drawn outside the store's lock, feature jobs on their own thread; only the
-// embedded assets and the API are reachable (no file is opened for a request). Bound to a loopback
-// address, it answers only requests whose Host is a loopback name (DNS rebinding), and POST/PUT/
-// DELETE only with a JSON content type and no foreign Origin (cross-site requests).
+// Robustness (docs/reliability.md, "The local server"): every /api/ call carries the run's secret
+// token, and only requests whose Host names this server are answered (access.h); request bodies
+// are limited as they arrive, chunked or not (request_body.h); JSON requests with an unknown key,
+// a wrong type or a value out of range get a 4xx JSON error naming its JSON pointer
+// (request_params.h); slow and idle clients cannot hold the request threads (connection_guard.h);
+// curves are drawn outside the store's lock, feature jobs on their own thread; only the embedded
+// assets and the API are reachable (no file is opened for a request).
 #include <cloudcurves/core/cloud.h>
 
 #include <memory>
 #include <string>
 
 #include "assets.h"
+#include "connection_limits.h"
 #include "feature_jobs.h"
 
 namespace cloudcurves::server {
@@ -29,7 +31,9 @@ struct ServerOptions {
   std::size_t max_vertices = 4096;         // design vertices per curve
   std::size_t max_rays = 100000;           // rays or pixels per /api/project request
   std::size_t max_curve_nodes = 100000;    // nodes per drawn curve (DrawOptions::max_nodes)
-  int http_threads = 32;                   // request workers; each open browser connection holds one
+  ConnectionLimits connections;            // threads, timeouts, connections per client
+  std::string token;                       // what /api/ calls must carry; empty: a random one per run
+  bool require_token = true;               // false: no token at all (`serve --no-token`)
   FeatureBackendFactory features;          // empty: make_feature_backend() of this build
   const AssetTable* assets = nullptr;      // nullptr: embedded_assets()
   bool log_requests = false;               // one line per request on stderr
@@ -54,7 +58,8 @@ class Server {
   void stop();
 
   int port() const;
-  std::string url() const;  // http://HOST:PORT/
+  std::string url() const;            // http://HOST:PORT/?token=TOKEN (no query without a token)
+  const std::string& token() const;   // empty when none is required
   const Cloud& cloud() const;
 
  private:

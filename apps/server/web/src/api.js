@@ -1,6 +1,24 @@
 // The server's JSON API (docs/web.md), and the latest-wins request queue that keeps the page
 // responsive while a slider or a drag sends a stream of updates.
 
+// The run's secret, from the address `cloudcurves serve` printed (?token=...): every API call
+// carries it, as a header (exports are fetched too, so downloads carry it the same way).
+const TOKEN = new URLSearchParams(location.search).get('token');
+
+// fetch with the token.
+export function request(url, init = {}) {
+  const headers = { ...(init.headers || {}) };
+  if (TOKEN) headers.Authorization = `Bearer ${TOKEN}`;
+  return fetch(url, { ...init, headers });
+}
+
+// What to tell the designer when the server refuses the page itself.
+function refusal(status) {
+  if (status === 401) return 'this address lacks the token: open the address cloudcurves serve printed (with ?token=...)';
+  if (status === 403) return 'the server refused this page (a wrong token, or an address that is not this server\'s)';
+  return null;
+}
+
 export class ApiError extends Error {
   constructor(status, message, path) {
     super(message);
@@ -18,7 +36,7 @@ export async function api(method, url, body) {
   }
   let res;
   try {
-    res = await fetch(url, init);
+    res = await request(url, init);
   } catch (e) {
     throw new ApiError(0, 'the server does not answer (stopped?)');
   }
@@ -29,13 +47,15 @@ export async function api(method, url, body) {
   } catch (e) {
     json = null;
   }
-  if (!res.ok) throw new ApiError(res.status, (json && json.error) || `HTTP ${res.status}`, json && json.path);
+  if (!res.ok) {
+    throw new ApiError(res.status, refusal(res.status) || (json && json.error) || `HTTP ${res.status}`, json && json.path);
+  }
   return json;
 }
 
 export async function binary(url) {
-  const res = await fetch(url);
-  if (!res.ok) throw new ApiError(res.status, `HTTP ${res.status} for ${url}`);
+  const res = await request(url);
+  if (!res.ok) throw new ApiError(res.status, refusal(res.status) || `HTTP ${res.status} for ${url}`);
   return res.arrayBuffer();
 }
 

@@ -1,7 +1,7 @@
 // The page of `cloudcurves serve`: loads the cloud, lets the designer draw curves on it (clicks
 // are camera rays projected by the server, SPEC A.4), tune them, export them, and keeps the design
 // in the server and in localStorage. See docs/web.md.
-import { api, ApiError, binary, LatestWins } from './api.js';
+import { api, ApiError, binary, LatestWins, request } from './api.js';
 import { Viewer, CURVE_COLOURS } from './viewer.js';
 import { initFeatures } from './features.js';
 
@@ -436,7 +436,7 @@ function download(blob, name) {
 
 async function exportCurves(format) {
   await Promise.all(state.curves.map((c) => c.sync.idle()));
-  const res = await fetch(`/api/export?format=${format}`);
+  const res = await request(`/api/export?format=${format}`);
   if (!res.ok) {
     let message = `HTTP ${res.status}`;
     try {
@@ -556,5 +556,6 @@ window.cloudcurves = {
 
 main().catch((e) => {
   reportError(e, 'start');
+  status(`start: ${e.message}`, true, 0);  // stays: the page cannot go on
   document.body.dataset.ready = 'error';
 });

@@ -1,7 +1,8 @@
 // End-to-end tests of `cloudcurves serve` in headless Chromium (Debian's /usr/bin/chromium) driven
 // by Playwright (npm playwright-core): the page on the sample last, three clicks draw a curve that
 // lies on the cloud, the gamma slider makes it shorter and smoother, a vertex drag, several
-// curves, two tabs, export files, reload and localStorage restore, the feature panel.
+// curves, two tabs, export files, reload and localStorage restore, the feature panel; the API and
+// the page without the run's token.
 //
 // Usage: node test/e2e.mjs PATH/TO/cloudcurves
 // Exit 77 (CTest: skipped) when playwright-core or chromium is missing, except under CI=true.
@@ -44,10 +45,15 @@ const shots = process.env.CLOUDCURVES_E2E_SHOTS || join(scratch, 'shots');
 mkdirSync(shots, { recursive: true });
 if (process.env.CLOUDCURVES_E2E_SHOTS) console.log(`web e2e: screenshots in ${shots}`);
 
-let server, url, context, page, cloud, info;
+let server, printed, url, token, context, page, cloud, info;
+
+// fetch of the API with the run's token, as the page sends it.
+function call(path, init = {}) {
+  return fetch(url + path.replace(/^\//, ''), { ...init, headers: { ...(init.headers || {}), Authorization: `Bearer ${token}` } });
+}
 
 async function get(path) {
-  const res = await fetch(url + path.replace(/^\//, ''));
+  const res = await call(path);
   assert.ok(res.ok, `GET ${path}: ${res.status}`);
   return res.json();
 }
@@ -117,7 +123,7 @@ async function clickWorld(p, world) {
 async function openPage() {
   const p = await context.newPage();
   p.on('pageerror', (e) => console.error('page error:', e.message));
-  await p.goto(url);
+  await p.goto(printed);
   await p.waitForFunction(() => document.body.dataset.ready, null, { timeout: 60000 });
   assert.equal(await p.evaluate(() => document.body.dataset.ready), 'true', 'the page failed to start');
   return p;
@@ -128,20 +134,23 @@ before(async () => {
   // A scan-like last: 0.3 mm of noise along the normals, so plain projections wrinkle (SPEC A.6).
   execFileSync(cli, ['sample', 'last', '-n', '100000', '--noise', '0.3', '-o', cloudFile, '-q']);
   server = spawn(cli, ['serve', cloudFile, '--port', '0', '-q'], { stdio: ['ignore', 'pipe', 'inherit'] });
-  url = await new Promise((resolveUrl, reject) => {
+  printed = await new Promise((resolveUrl, reject) => {
     let out = '';
     server.stdout.on('data', (d) => {
       out += d;
-      const m = out.match(/http:\/\/[^\s]+\//);
+      const m = out.match(/http:\/\/\S+\/\?token=\w+/);
       if (m) resolveUrl(m[0]);
     });
     server.on('exit', (code) => reject(new Error(`cloudcurves serve exited with ${code}: ${out}`)));
   });
+  const address = new URL(printed);
+  url = `${address.origin}/`;
+  token = address.searchParams.get('token');
   const home = await (await fetch(url)).text();
   assert.ok(!home.includes('cloudcurves-fallback-page'),
     'the program serves the "front end not built" page: run scripts/web.sh before building');
   info = await get('/api/info');
-  cloud = new Float32Array(await (await fetch(url + 'api/points')).arrayBuffer());
+  cloud = new Float32Array(await (await call('api/points')).arrayBuffer());
   context = await chromium.launchPersistentContext(join(scratch, 'chromium-profile'), {
     executablePath: CHROMIUM,
     headless: true,
@@ -305,7 +314,7 @@ test('reload keeps the design; after a server-side loss it comes back from local
   let shown = await page.evaluate(() => window.cloudcurves.state.curves.map((x) => x.id));
   assert.deepEqual(shown, [first]);
   // Simulate a restarted server: its curves are gone, the browser still has them.
-  const res = await fetch(`${url}api/curves/${first}`, { method: 'DELETE' });
+  const res = await call(`api/curves/${first}`, { method: 'DELETE' });
   assert.equal(res.status, 200);
   assert.equal((await get('/api/curves')).curves.length, 0);
   await page.reload();
@@ -321,7 +330,7 @@ test('reload keeps the design; after a server-side loss it comes back from local
 });
 
 test('the feature panel: lines when the build has Part B, a clear notice otherwise', async () => {
-  const res = await fetch(url + 'api/features');
+  const res = await call('api/features');
   if (res.status === 501) {
     assert.equal(await page.locator('#features-controls').evaluate((el) => el.disabled), true);
     assert.equal(await page.locator('#extract').isDisabled(), true);
@@ -340,8 +349,8 @@ test('the feature panel: lines when the build has Part B, a clear notice otherwi
     { timeout: 120000 });
   const drawn = await page.evaluate(() => (window.cloudcurves.viewer.featureObject || []).length);
   assert.ok(drawn > 0, 'no feature lines drawn');
-  const latest = await (await fetch(url + 'api/features')).json();
-  const job = await (await fetch(url + `api/features/jobs/${latest.latest}`)).json();
+  const latest = await (await call('api/features')).json();
+  const job = await (await call(`api/features/jobs/${latest.latest}`)).json();
   assert.ok(job.lines.length > 0, 'the job has no lines');
   assert.ok(Math.abs(job.sigma - 0.25 * job.automatic_sigma) < 1e-9 * job.sigma, 'sigma is not a quarter of the automatic one');
   assert.match(await page.locator('#sigma-value').textContent(), /×0\.25 = /);
@@ -353,8 +362,21 @@ test('the feature panel: lines when the build has Part B, a clear notice otherwi
     for (let i = 0; i < b.length; ++i) if (now[i] !== b[i]) return true;
     return false;
   }, before, { timeout: 30000 });
-  const field = await fetch(url + 'api/field?name=curvature&max=1000');
+  const field = await call('api/field?name=curvature&max=1000');
   assert.equal(field.status, 200);
   assert.equal((await field.arrayBuffer()).byteLength, 4000);
   await shot('07-features.png');
+});
+
+test('without the token the API refuses and the page says what is missing', async () => {
+  const res = await fetch(url + 'api/info');
+  assert.equal(res.status, 401);
+  assert.match((await res.json()).error, /token/);
+  assert.equal((await fetch(url + 'api/curves', { headers: { Authorization: 'Bearer nope' } })).status, 403);
+  const p = await context.newPage();
+  await p.goto(url);
+  await p.waitForFunction(() => document.body.dataset.ready, null, { timeout: 60000 });
+  assert.equal(await p.evaluate(() => document.body.dataset.ready), 'error');
+  assert.match(await p.locator('#status').textContent(), /token/);
+  await p.close();
 });
