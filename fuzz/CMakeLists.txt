@@ -9,3 +9,12 @@ foreach(source ${CLOUDCURVES_FUZZ_SOURCES})
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(${name} PRIVATE cloudcurves)
 endforeach()
+
+# The server's request parser: its sources are compiled into the target (so they are instrumented
+# too), without the HTTP server around them.
+if(TARGET server_request_fuzz)
+  target_sources(server_request_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/apps/common/json_input.cpp
+    ${PROJECT_SOURCE_DIR}/apps/common/requests.cpp ${PROJECT_SOURCE_DIR}/apps/server/request_params.cpp)
+  target_include_directories(server_request_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/apps/common ${PROJECT_SOURCE_DIR}/apps/server)
+  target_link_libraries(server_request_fuzz PRIVATE nlohmann_json::nlohmann_json)
+endif()

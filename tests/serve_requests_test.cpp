@@ -95,3 +95,12 @@ TEST_F(Serve, TheLogEscapesWhatThePathWouldWriteToTheTerminal) {
   EXPECT_TRUE(std::none_of(log.begin(), log.end() - 1, [](char c) { return (c >= 0 && c < 0x20) || c == 0x7f; })) << log;
   EXPECT_EQ(log, "GET /x%1B[2J%0AGET%20/api/design%20->%20200%7F -> 404\n");
 }
+
+TEST_F(Serve, AFaultInADesignsCameraNamesTheCamera) {
+  start();
+  // The camera at the top of a DESIGN.json serves its pixel polylines: a fault in it is at
+  // /camera, where it is in the document, not under the polyline that used it.
+  const auto r = put("/api/design", R"({"camera": {"view": [1], "projection": [], "viewport": []},
+                                        "polylines": [{"pixels": [[1, 1], [2, 2]]}]})");
+  expect_error(r, 400, "/camera/view", "16 numbers");
+}

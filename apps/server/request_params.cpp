@@ -39,7 +39,7 @@ bool valid_curve_id(const std::string& id) {
 }
 
 CurveSpec parse_curve_spec(const app::JsonInput& in, const nlohmann::json& j, const std::string& where,
-                           std::size_t max_vertices) {
+                           std::size_t max_vertices, const nlohmann::json* design_camera) {
   if (!j.is_object()) in.fail(where, "expected an object");
   in.allow_members(j, where, {"id", "vertices", "directions", "direction", "camera", "pixels", "mode", "gamma", "degree", "method"});
   const bool pixels = j.contains("pixels");
@@ -50,9 +50,11 @@ CurveSpec parse_curve_spec(const app::JsonInput& in, const nlohmann::json& j, co
   if (j.contains("camera") && !pixels) in.fail(where + "/camera", "a camera goes with pixels");
   CurveSpec spec;
   if (pixels) {
-    // {"camera", "pixels"}: the camera sits beside the pixels (a DESIGN.json has it at the top).
-    if (!j.contains("camera")) in.fail(where + "/pixels", "pixels need a \"camera\" beside them");
-    const app::Camera camera = app::parse_camera(in, j["camera"], where + "/camera");
+    // {"camera", "pixels"}: the camera sits beside the pixels, or at the top of a DESIGN.json.
+    const bool own = j.contains("camera");
+    if (!own && !design_camera) in.fail(where + "/pixels", "pixels need a \"camera\" beside them");
+    const app::Camera camera = own ? app::parse_camera(in, j["camera"], where + "/camera")
+                                   : app::parse_camera(in, *design_camera, "/camera");
     DesignPolyline p = design_from_rays(app::rays_from_pixels(in, camera, j["pixels"], where + "/pixels"));
     spec.vertices = std::move(p.vertices);
     spec.directions = std::move(p.directions);
@@ -95,17 +97,9 @@ std::vector<CurveSpec> parse_design_request(const app::JsonInput& in, std::size_
   in.allow_members(j, "", {"polylines", "camera", "cloud"});  // "cloud": GET /api/design names it
   const auto& list = in.array(in.member(j, "", "polylines"), "/polylines");
   std::vector<CurveSpec> specs;
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    const std::string where = "/polylines/" + std::to_string(i);
-    const nlohmann::json& item = list[i];
-    if (item.is_object() && item.contains("pixels") && !item.contains("camera") && j.contains("camera")) {
-      nlohmann::json with_camera = item;
-      with_camera["camera"] = j["camera"];
-      specs.push_back(parse_curve_spec(in, with_camera, where, max_vertices));
-    } else {
-      specs.push_back(parse_curve_spec(in, item, where, max_vertices));
-    }
-  }
+  const nlohmann::json* camera = j.contains("camera") ? &j["camera"] : nullptr;
+  for (std::size_t i = 0; i < list.size(); ++i)
+    specs.push_back(parse_curve_spec(in, list[i], "/polylines/" + std::to_string(i), max_vertices, camera));
   return specs;
 }
 

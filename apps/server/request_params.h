@@ -32,9 +32,10 @@ bool valid_curve_id(const std::string& id);
 
 // A curve at `where`: {"id"?, "vertices"?, "directions" | "direction"?, "mode"?, "gamma"?,
 // "degree"?, "method"?}, or {"camera", "pixels"} in place of vertices and directions. No vertices
-// is an empty curve; more than `max_vertices` is refused.
+// is an empty curve; more than `max_vertices` is refused. `design_camera` (a design's top-level
+// "camera", at /camera) serves pixels without a camera beside them.
 CurveSpec parse_curve_spec(const app::JsonInput& in, const nlohmann::json& j, const std::string& where,
-                           std::size_t max_vertices);
+                           std::size_t max_vertices, const nlohmann::json* design_camera = nullptr);
 
 // PUT /api/design: {"polylines": [curve, ...], "camera"?, "cloud"?}: GET /api/design's answer, or
 // a DESIGN.json of the CLI, whose top-level camera serves the pixel polylines without their own.
