@@ -13,8 +13,9 @@ namespace {
 // Ranges of the feature parameters: the values that can give a result worth drawing. The library
 // takes wider ones for some (it checks only what keeps it safe).
 const app::Interval kSigmaFactor{0.01, 100};
-// Slabs thinner than half the spacing hold too few points to grow lines through (the finest the
-// panel offers); the library's own bound is 100.
+// Lines are grown by links of up to 4 slabs, so thin slabs make links shorter than the points are
+// apart and the lines break up: on the 200k-point stone sample 349 ridge lines at 0.5 spacings,
+// 111 at 0.4, 2 at 0.3, none at 0.25. 0.5 is also the finest the panel offers; 100 the library's.
 const app::Interval kSliceSpacings{0.5, 100};
 const app::Interval kAngleDeg{0, 180, false, true};
 // A line longer than 1000 spacings spans a million-point scan from side to side: a larger minimum
