@@ -184,9 +184,9 @@ class GuardedStream : public httplib::Stream {
 
 // After an answer that leaves request bytes unread: stop sending, and read what the client still
 // sends for a moment before closing, so that the client reads the answer instead of a reset.
-void linger(socket_t fd) {
+void linger(socket_t fd, Clock::duration at_most) {
   shutdown(fd, SHUT_WR);
-  const auto until = Clock::now() + std::chrono::seconds(2);
+  const auto until = Clock::now() + at_most;
   char sink[4096];
   std::size_t drained = 0;
   while (drained < (16u << 20) && wait_for(fd, POLLIN, until, nullptr)) {
@@ -204,7 +204,7 @@ void refuse(socket_t fd, int status, const char* reason, const std::string& mess
                              std::to_string(body.size()) + "\r\n\r\n" + body;
   if (wait_for(fd, POLLOUT, Clock::now() + std::chrono::seconds(1), nullptr))
     (void)!send(fd, answer.data(), answer.size(), MSG_NOSIGNAL);
-  linger(fd);
+  linger(fd, std::chrono::milliseconds(200));  // short: this connection cannot be evicted
 }
 
 // cpp-httplib's accept loop hands each connection to this queue. Like httplib::ThreadPool, but
@@ -360,7 +360,7 @@ bool GuardedHttpServer::process_and_close_socket(socket_t sock) {
     }
     if (t_close_requested) {
       registry_->set_phase(entry, Phase::idle);  // evictable while it lingers
-      linger(sock);
+      linger(sock, std::chrono::seconds(2));
     }
     t_close_requested = false;
     registry_->remove(entry);

@@ -13,12 +13,16 @@ bool all_digits(const std::string& s) {
   return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); });
 }
 
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
 // The media type of a Content-Type, lower case, without parameters.
-std::string media_type(std::string value) {
-  value = value.substr(0, value.find(';'));
-  while (!value.empty() && (value.back() == ' ' || value.back() == '\t')) value.pop_back();
-  std::transform(value.begin(), value.end(), value.begin(), [](unsigned char c) { return std::tolower(c); });
-  return value;
+std::string media_type(const std::string& value) {
+  std::string type = value.substr(0, value.find(';'));
+  while (!type.empty() && (type.back() == ' ' || type.back() == '\t')) type.pop_back();
+  return lower(type);
 }
 
 }  // namespace
@@ -65,7 +69,7 @@ void check_form(const httplib::Request& req) {
     throw HttpError(400, "a framing header given twice");
   if (req.has_header("Content-Length") && !all_digits(req.get_header_value("Content-Length")))
     throw HttpError(400, "Content-Length is not a number");
-  if (req.has_header("Transfer-Encoding") && req.get_header_value("Transfer-Encoding") != "chunked")
+  if (req.has_header("Transfer-Encoding") && lower(req.get_header_value("Transfer-Encoding")) != "chunked")
     throw HttpError(501, "Transfer-Encoding other than chunked is not supported");
   if (req.has_header("Content-Length") && req.has_header("Transfer-Encoding"))
     throw HttpError(400, "both Content-Length and Transfer-Encoding");
@@ -77,7 +81,7 @@ void check_form(const httplib::Request& req) {
     throw HttpError(411, "a body needs a Content-Length or chunks");
   if (media_type(req.get_header_value("Content-Type")) != "application/json")
     throw HttpError(415, "expected Content-Type: application/json");
-  const std::string coding = req.get_header_value("Content-Encoding");
+  const std::string coding = lower(req.get_header_value("Content-Encoding"));
   if (!coding.empty() && coding != "identity") throw HttpError(415, "compressed bodies are not accepted");
 }
 
