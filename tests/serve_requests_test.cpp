@@ -96,8 +96,12 @@ TEST_F(Serve, TheLogEscapesWhatThePathWouldWriteToTheTerminal) {
   EXPECT_EQ(log, "GET /x%1B[2J%0AGET%20/api/design%20->%20200%7F -> 404\n");
 }
 
-TEST_F(Serve, AFaultInADesignsCameraNamesTheCamera) {
+TEST_F(Serve, FaultsPointWhereTheyAreInTheDocument) {
   start();
+  // Vertices without directions: the curve lacks a member (it said /directions, which is not there).
+  expect_error(post("/api/curves", R"({"vertices": [[1, 2, 3], [4, 5, 6]]})"), 400, "", "missing member \"directions\"");
+  EXPECT_EQ(body(post("/api/curves", R"({"vertices": [[1, 2, 3], [4, 5, 6]]})"))["path"], "");
+  expect_error(put("/api/design", R"({"polylines": [{"vertices": [[1, 2, 3]]}]})"), 400, "/polylines/0", "directions");
   // The camera at the top of a DESIGN.json serves its pixel polylines: a fault in it is at
   // /camera, where it is in the document, not under the polyline that used it.
   const auto r = put("/api/design", R"({"camera": {"view": [1], "projection": [], "viewport": []},

@@ -60,7 +60,10 @@ CurveSpec parse_curve_spec(const app::JsonInput& in, const nlohmann::json& j, co
     spec.vertices = std::move(p.vertices);
     spec.directions = std::move(p.directions);
   } else {
-    // A curve may be empty while the designer places its first vertex.
+    // A curve may be empty while the designer places its first vertex; vertices need directions.
+    const bool vertices = j.contains("vertices") && !(j["vertices"].is_array() && j["vertices"].empty());
+    if (vertices && !j.contains("direction") && !j.contains("directions"))
+      in.fail(where, "missing member \"directions\" (or \"direction\")");
     nlohmann::json item = nlohmann::json::object();
     item["vertices"] = j.contains("vertices") ? j["vertices"] : nlohmann::json::array();
     if (j.contains("direction")) item["direction"] = j["direction"];
