@@ -21,7 +21,7 @@ TEST_F(Serve, UnknownMembersAreRefusedByName) {
   expect_error(put("/api/design", R"({"polylines": [{"vertices": [[1, 1, 1]], "direction": [0, 0, -1], "degre": 2}]})"),
                400, "/polylines/0/degre");
   expect_error(put("/api/design", R"({"polyline": []})"), 400, "/polyline");
-  // The key is a JSON pointer token (RFC 6901) and is quoted as JSON, control characters escaped.
+  // The key is a JSON pointer token ("/" is "~1", "~" is "~0") and is quoted as JSON, control characters escaped.
   expect_error(post("/api/features", R"({"a/b~c": 1})"), 400, "/a~1b~0c");
   const auto r = post("/api/features", "{\"x\\u001b[2J\": 1}");
   expect_error(r, 400, "", "\\u001b");

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstring>
 #include <condition_variable>
+#include <future>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -551,6 +552,26 @@ TEST(ServeSetup, RefusesAnEmptyCloudAndABusyPort) {
   srv::Server b(plane_cloud(), "b", o);
   EXPECT_THROW(b.bind(), cloudcurves::Error);
   EXPECT_EQ(a.url(), "http://127.0.0.1:" + std::to_string(a.port()) + "/?token=" + a.token());
+}
+
+TEST(ServeSetup, AStopBeforeListeningIsNotLost) {
+  // Ctrl-C while the cloud loads: `serve` stops the server before it listens. That stop was lost
+  // (cpp-httplib's does nothing until the server runs) and the server then ran on, deaf to more.
+  for (const bool bound : {true, false}) {
+    srv::ServerOptions o;
+    o.port = 0;
+    auto server = std::make_shared<srv::Server>(plane_cloud(), "plane.xyz", o);
+    if (bound) server->bind();
+    server->stop();
+    auto returned = std::make_shared<std::promise<void>>();
+    std::future<void> done = returned->get_future();
+    std::thread([server, returned] {
+      server->listen();
+      returned->set_value();
+    }).detach();  // detached: if listen() never returns, the test fails instead of hanging
+    EXPECT_EQ(done.wait_for(std::chrono::seconds(30)), std::future_status::ready)
+        << "listen() ran on after stop() (" << (bound ? "bound" : "not yet bound") << ")";
+  }
 }
 
 TEST(ServeFeatures, TheLibraryBackendFindsTheEdgesOfABox) {

@@ -27,7 +27,7 @@ std::string bound_text(double v) {
   return out.str();
 }
 
-// A key as a JSON pointer token (RFC 6901: "~" is "~0", "/" is "~1").
+// A key as a JSON pointer token ("~" is written "~0", "/" "~1").
 std::string pointer_token(const std::string& key) {
   std::string out;
   for (char c : key) {

@@ -2,11 +2,11 @@
 // Who may use the server, checked before a request is routed and before its body is read.
 //  - Host: only this server's own names with its port. A DNS-rebinding page (a site whose name
 //    now resolves to 127.0.0.1) sends its own name, say 127.0.0.1.evil.example, and is refused.
-//  - A secret token, made per run and printed in the page's URL (as Jupyter does), on every /api/
-//    call: the query parameter `token` or `Authorization: Bearer TOKEN`. Another user of this
-//    computer, or a page that guessed the port, has not seen it. The page's own files (the
-//    bundle compiled into the program, the same for every run and cloud) need none: they hold no
-//    data, and the page cannot start without the token in its URL.
+//  - A secret token, made per run and printed in the page's URL, on every /api/ call: the query
+//    parameter `token` or `Authorization: Bearer TOKEN`. Another user of this computer, or a page
+//    that guessed the port, has not seen it. The page's own files (the bundle compiled into the
+//    program, the same for every run and cloud) need none: they hold no data, and the page
+//    cannot start without the token in its URL.
 //  - Origin: POST/PUT/DELETE from another origin are refused.
 #include <string>
 

@@ -332,6 +332,13 @@ GuardedHttpServer::GuardedHttpServer(const ConnectionLimits& limits)
 
 GuardedHttpServer::~GuardedHttpServer() = default;
 
+void GuardedHttpServer::close_listener() {
+  const socket_t listener = svr_sock_.exchange(INVALID_SOCKET);
+  if (listener == INVALID_SOCKET) return;
+  shutdown(listener, SHUT_RDWR);  // wakes the accept loop
+  close(listener);
+}
+
 void GuardedHttpServer::close_after_response(httplib::Response& res) {
   res.set_header("Connection", "close");
   t_close_requested = true;

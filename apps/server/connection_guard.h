@@ -26,6 +26,11 @@ class GuardedHttpServer : public httplib::Server {
   explicit GuardedHttpServer(const ConnectionLimits& limits);
   ~GuardedHttpServer() override;
 
+  // Stops accepting connections, from any thread, also before listen_after_bind() has begun
+  // (which then returns at once): cpp-httplib's stop() does nothing until the server runs, so a
+  // Ctrl-C while the cloud was loading was lost. In-flight requests finish.
+  void close_listener();
+
   // From a handler, on its connection's thread: the connection closes after this answer, which
   // says so (Connection: close). For a request whose body is left unread.
   static void close_after_response(httplib::Response& res);

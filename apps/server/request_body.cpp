@@ -16,11 +16,15 @@ namespace {
 
 }  // namespace
 
-std::string read_body(const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader,
-                      std::size_t max_bytes) {
+void check_length(const httplib::Request& req, httplib::Response& res, std::size_t max_bytes) {
   // request_form.cpp has checked that a Content-Length is a number.
   if (req.has_header("Content-Length") && req.get_header_value<std::uint64_t>("Content-Length") > max_bytes)
     too_large(res, max_bytes);
+}
+
+std::string read_body(const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader,
+                      std::size_t max_bytes) {
+  check_length(req, res, max_bytes);
   std::string body;
   bool over = false;
   const bool read = reader([&](const char* data, std::size_t size) {

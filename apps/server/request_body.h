@@ -10,6 +10,11 @@
 
 namespace cloudcurves::server {
 
+// Throws HttpError 413 when the request announces a body over `max_bytes` (its Content-Length),
+// and has the connection closed after the answer: for a client that waits (Expect: 100-continue)
+// before it sends the body.
+void check_length(const httplib::Request& req, httplib::Response& res, std::size_t max_bytes);
+
 // The body of `req`, read through `reader`. Throws HttpError 413 as soon as it passes `max_bytes`
 // (a Content-Length above it before reading anything), 400 when it cannot be read (cut short, bad
 // chunks, a stalled client); either way the connection closes after the answer, since the rest

@@ -116,6 +116,7 @@ struct Server::Impl {
   fs::path scratch;  // private temporary folder for exports
   std::atomic<std::uint64_t> export_counter{0};
   std::atomic<int> port{-1};
+  std::atomic<bool> stopped{false};
   std::thread thread;
   std::once_flag scratch_once;
 
@@ -439,15 +440,13 @@ struct Server::Impl {
     // Expect: 100-continue asks before sending the body: the same screening, and the size.
     s.set_expect_100_continue_handler([this](const httplib::Request& req, httplib::Response& res) {
       if (screen(req, res) == httplib::Server::HandlerResponse::Handled) return res.status;
-      if (req.get_header_value<std::uint64_t>("Content-Length") > options.max_body_bytes) {
-        const bool body_read = false;
-        answer(req, res, body_read, [&] {
-          GuardedHttpServer::close_after_response(res);
-          throw HttpError(413, "request body too large (at most " + std::to_string(options.max_body_bytes) + " bytes)");
-        });
-        return res.status;
-      }
-      return 100;
+      bool too_large = true;
+      const bool body_read = false;
+      answer(req, res, body_read, [&] {
+        check_length(req, res, options.max_body_bytes);
+        too_large = false;
+      });
+      return too_large ? res.status : 100;
     });
 
     s.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
@@ -510,17 +509,21 @@ int Server::bind() {
 
 bool Server::listen() {
   bind();
+  if (impl_->stopped) impl_->http.close_listener();  // stopped before it was bound
   return impl_->http.listen_after_bind();
 }
 
 void Server::start() {
   bind();
-  impl_->thread = std::thread([this] { impl_->http.listen_after_bind(); });
+  impl_->thread = std::thread([this] { listen(); });
   for (int i = 0; i < 500 && !impl_->http.is_running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   if (!impl_->http.is_running()) throw Error("serve: the server did not start");
 }
 
-void Server::stop() { impl_->http.stop(); }
+void Server::stop() {
+  impl_->stopped = true;
+  impl_->http.close_listener();
+}
 
 int Server::port() const { return impl_->port; }
 

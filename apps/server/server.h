@@ -54,7 +54,8 @@ class Server {
   bool listen();
   // bind() and listen() on a background thread; returns once the server accepts connections.
   void start();
-  // Stops listening (safe from any thread, and more than once); in-flight requests finish.
+  // Stops listening (safe from any thread, and more than once, also before listen(), which then
+  // returns at once); in-flight requests finish.
   void stop();
 
   int port() const;
