@@ -1,7 +1,9 @@
 #pragma once
 // The JSON request and response shapes shared by `cloudcurves project` / `draw` and the server's
 // /api/project and /api/curves: rays, cameras with pixels (SPEC A.4), design polylines, and
-// projection results. Coordinates in these documents are world coordinates.
+// projection results. Coordinates in these documents are world coordinates. Rays and cameras
+// refuse members other than theirs when the JsonInput refuses unknown members (the server's does;
+// the CLI's request files are read as before).
 #include <cloudcurves/draw/draw_curve.h>
 #include <cloudcurves/project/camera.h>
 #include <cloudcurves/project/projection.h>
