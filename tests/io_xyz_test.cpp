@@ -476,7 +476,7 @@ TEST(XyzWrite, RoundTripKeepsEveryArrayExactly) {
   for (int i = 0; i < 50; ++i) k1[i] = 1.0f / 3.0f * i, flag[i] = float(i % 2);
   c.set_field("k1", k1);
   c.set_field("flag", flag);
-  for (const char* name : {"r.xyz", "r.txt", "r.csv", "r.asc", "r.pts"}) {
+  for (const char* name : {"r.xyz", "r.txt", "r.csv", "r.asc"}) {  // .pts holds less: PtsWrite
     write_cloud(dir.path(name), c);
     const auto r = read_cloud(dir.path(name));
     ASSERT_EQ(r.cloud.size(), c.size()) << name;
@@ -520,4 +520,33 @@ TEST(XyzWrite, RestoresSourceOrderAndSanitisesFieldNames) {
             "x y z my_field field_x field_7\n0 0 0 0 0 0\n1 0 0 1 10 0\n2 0 0 2 20 0\n");
   const auto r = read_cloud(dir.path("o.xyz"));
   EXPECT_EQ(field_names(r.cloud), (std::vector<std::string>{"my_field", "field_x", "field_7"}));
+}
+
+TEST(PtsWrite, LeicaCountLineThenItsLayoutsReadBack) {
+  // Leica PTS starts with the point count (a header line of names made Open3D read 0 points);
+  // the rows are x y z [intensity] [r g b], the layouts readers tell apart by column count.
+  TempDir dir;
+  Cloud c;
+  c.points = {Vec3f(1.5f, 2.25f, 3), Vec3f(4, 5, 6)};
+  write_cloud(dir.path("a.pts"), c);
+  EXPECT_EQ(read_text(dir.path("a.pts")), "2\n1.5 2.25 3\n4 5 6\n");
+  c.colours = {{255, 0, 10}, {1, 2, 3}};
+  write_cloud(dir.path("b.pts"), c);
+  EXPECT_EQ(read_text(dir.path("b.pts")), "2\n1.5 2.25 3 255 0 10\n4 5 6 1 2 3\n");
+  c.set_field("Intensity", {0.25f, -7});
+  c.set_field("k1", {1, 2});
+  c.normals = {Vec3f(0, 0, 1), Vec3f(1, 0, 0)};
+  const WriteReport report = write_cloud(dir.path("c.pts"), c);
+  EXPECT_EQ(read_text(dir.path("c.pts")), "2\n1.5 2.25 3 0.25 255 0 10\n4 5 6 -7 1 2 3\n");
+  ASSERT_EQ(report.warnings.size(), 1u);
+  EXPECT_CONTAINS(report.warnings[0], "c.pts: PTS cannot hold normals, 1 scalar field(s); left out");
+  for (const char* name : {"a.pts", "b.pts", "c.pts"}) {
+    const auto r = read_cloud(dir.path(name));
+    EXPECT_EQ(r.cloud.points, c.points) << name;
+    EXPECT_TRUE(r.report.warnings.empty()) << name;
+  }
+  const auto r = read_cloud(dir.path("c.pts"));
+  EXPECT_EQ(r.cloud.colours, c.colours);
+  ASSERT_NE(r.cloud.field("intensity"), nullptr);
+  EXPECT_EQ(r.cloud.field("intensity")->values, (std::vector<float>{0.25f, -7}));
 }

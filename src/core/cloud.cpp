@@ -2,6 +2,7 @@
 
 #include <cloudcurves/core/error.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace cloudcurves {
@@ -30,6 +31,19 @@ ScalarField& Cloud::set_field(std::string name, std::vector<float> values) {
   return fields.back();
 }
 
+const ExactPoint* Cloud::exact_point(std::size_t i) const {
+  if (exact.empty()) return nullptr;
+  const std::uint32_t source = input_order.empty() ? static_cast<std::uint32_t>(i) : input_order[i];
+  const auto it = std::lower_bound(exact.begin(), exact.end(), source,
+                                   [](const ExactPoint& e, std::uint32_t s) { return e.source < s; });
+  return it != exact.end() && it->source == source ? &*it : nullptr;
+}
+
+Vec3d Cloud::exact_world(std::size_t i) const {
+  const ExactPoint* e = exact_point(i);
+  return e ? e->world : Vec3d(origin + points[i].cast<double>());
+}
+
 void Cloud::validate() const {
   const std::size_t n = size();
   auto check = [&](std::size_t got, const std::string& what) {
@@ -55,6 +69,11 @@ void Cloud::validate() const {
     }
   }
   if (!origin.allFinite()) throw Error("Cloud: origin is not finite");
+  for (std::size_t k = 0; k < exact.size(); ++k) {
+    if (exact[k].source >= n || (k > 0 && exact[k].source <= exact[k - 1].source))
+      throw Error("Cloud: exact is not sorted by source, or names a point beyond " + std::to_string(n));
+    if (!exact[k].world.allFinite()) throw Error("Cloud: exact point " + std::to_string(exact[k].source) + " is not finite");
+  }
 }
 
 Box3d bounding_box(const Cloud& cloud) {
@@ -67,12 +86,21 @@ Box3d bounding_box(const Cloud& cloud) {
   }
   box.min = cloud.origin + lo.cast<double>();
   box.max = cloud.origin + hi.cast<double>();
-  return box;
+  if (cloud.exact.empty()) return box;
+  // Exact points replace their float positions, which may lie well off them.
+  Box3d exact_box;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const Vec3d w = cloud.world(i);
+    exact_box.min = exact_box.min.cwiseMin(w);
+    exact_box.max = exact_box.max.cwiseMax(w);
+  }
+  return exact_box;
 }
 
 std::size_t memory_bytes(const Cloud& cloud) {
   std::size_t bytes = cloud.points.capacity() * sizeof(Vec3f) + cloud.normals.capacity() * sizeof(Vec3f) +
-                      cloud.colours.capacity() * sizeof(Rgb8) + cloud.input_order.capacity() * sizeof(std::uint32_t);
+                      cloud.colours.capacity() * sizeof(Rgb8) + cloud.input_order.capacity() * sizeof(std::uint32_t) +
+                      cloud.exact.capacity() * sizeof(ExactPoint);
   for (const auto& f : cloud.fields) bytes += f.values.capacity() * sizeof(float) + f.name.capacity();
   return bytes;
 }

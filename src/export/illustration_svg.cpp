@@ -22,6 +22,8 @@ using illustration_detail::Vec2d;
 
 namespace {
 
+constexpr double kMaxPageMm = 1e9;  // 1000 km: no drawing is meant beyond; 0.01 mm steps stay exact
+
 void check(bool ok, const char* function, const char* name, double value, const char* rule) {
   if (!ok) {
     char buf[64];
@@ -260,6 +262,13 @@ Illustration draw_illustration(const Cloud& cloud, const std::vector<FeatureLine
     width_mm = std::max(width_mm, o.margin_mm + bar_mm + 0.35 * o.font_mm * static_cast<double>(bar_label.size()));
   width_mm += o.margin_mm;
   const double height_mm = y_mm + o.margin_mm;
+  // A scale typed wrong (1e308) would give an infinite page, written as viewBox="0 0 0 0".
+  if (!(width_mm <= kMaxPageMm && height_mm <= kMaxPageMm)) {
+    char page[96];
+    std::snprintf(page, sizeof page, "%g x %g mm", width_mm, height_mm);
+    check(false, "draw_illustration", "scale", o.scale,
+          ("makes the page " + std::string(page) + "; a page is at most 1e9 mm (1000 km) a side").c_str());
+  }
   report.page_width_mm = width_mm;
   report.page_height_mm = height_mm;
 

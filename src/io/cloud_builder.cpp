@@ -3,7 +3,9 @@
 #include <cloudcurves/core/error.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <cstdio>
 
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -12,9 +14,14 @@
 namespace cloudcurves::io_detail {
 
 namespace {
-// Coordinates beyond this magnitude get a global shift, as float32 would lose millimetres.
+// The origin is the per-axis median of the first points read, rounded to a multiple of
+// kShiftStep, when that median lies beyond kShiftThreshold: float32 would lose millimetres there.
+// A median, so that a first point far off (0 0 0 before a georeferenced scan, a stray 1e20)
+// cannot put the origin away from the rest.
 constexpr double kShiftThreshold = 1.0e4;
 constexpr double kShiftStep = 1000.0;
+constexpr std::size_t kOriginRecords = 65536;      // the median of at most this many points,
+constexpr std::size_t kOriginBytes = 4u << 20;     // held back in at most this many bytes
 
 // Readers fill these arrays once, front to back. Faulting them in 4 KiB pages can cost more than
 // parsing (10M points on a VM: ~350 ms of page faults against ~40 ms of decoding), so on Linux
@@ -34,6 +41,34 @@ void advise_huge_pages(std::vector<T>& v) {
 #endif
 }
 
+// 10^k for k in [-kPowRange, kPowRange]; exact for |k| <= 22.
+constexpr int kPowRange = 330;
+const double* powers_of_ten() {
+  static const std::vector<double> table = [] {
+    std::vector<double> t(2 * kPowRange + 1);
+    for (int k = -kPowRange; k <= kPowRange; ++k) t[k + kPowRange] = std::pow(10.0, k);
+    return t;
+  }();
+  return table.data() + kPowRange;
+}
+
+// Whether every value of `x` is a whole multiple of the smallest power of ten >= `width`, up to
+// the rounding of decimal text to binary: decimals with no digit finer than that power.
+bool decimal_multiples(const double* x, int count, double width) {
+  const double* pow10 = powers_of_ten();
+  int exponent2 = 0;
+  std::frexp(width, &exponent2);  // width < 2^exponent2
+  int j = static_cast<int>(std::floor(exponent2 * 0.30102999566398120)) - 1;
+  j = std::clamp(j, -kPowRange, kPowRange);
+  while (j < kPowRange && pow10[j] < width) ++j;
+  while (j > -kPowRange && pow10[j - 1] >= width) --j;
+  for (int a = 0; a < count; ++a) {
+    const double m = j < 0 ? x[a] * pow10[-j] : x[a] / pow10[j];
+    if (!(std::abs(m - std::nearbyint(m)) <= std::abs(m) * 0x1p-50)) return false;
+  }
+  return true;
+}
+
 std::uint8_t to_byte(double v) {
   if (!(v > 0)) return 0;
   if (v >= 255) return 255;
@@ -41,8 +76,11 @@ std::uint8_t to_byte(double v) {
 }
 }  // namespace
 
-CloudBuilder::CloudBuilder(std::vector<Column> columns, std::string source, const ReadOptions& options)
-    : columns_(std::move(columns)), source_(std::move(source)), strict_(options.strict) {
+CloudBuilder::CloudBuilder(std::vector<Column> columns, std::string source, const ReadOptions& options,
+                           Written written)
+    : columns_(std::move(columns)), source_(std::move(source)), strict_(options.strict), written_(written) {
+  held_limit_ = std::clamp<std::size_t>(kOriginBytes / (sizeof(double) * std::max<std::size_t>(1, columns_.size())), 1,
+                                        kOriginRecords);
   for (int c = 0; c < static_cast<int>(columns_.size()); ++c) {
     auto set_once = [&](int& slot, const char* what) {
       if (slot >= 0) throw Error(source_ + ": property '" + what + "' appears twice");
@@ -97,6 +135,12 @@ void CloudBuilder::reserve(std::size_t points) {
   for (auto& f : cloud_.fields) advise_huge_pages(f.values);
 }
 
+bool CloudBuilder::holds(double x, float local, int a) const {
+  const double error = std::abs(x - (cloud_.origin[a] + static_cast<double>(local)));
+  if (error == 0) return true;
+  return written_ == Written::text && decimal_multiples(&x, 1, 2 * error);
+}
+
 void CloudBuilder::add(const double* v, const char* where_kind, std::size_t where) {
   const double x = v[ix_], y = v[iy_], z = v[iz_];
   if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
@@ -107,11 +151,39 @@ void CloudBuilder::add(const double* v, const char* where_kind, std::size_t wher
     return;
   }
   if (!origin_set_) {
-    origin_set_ = true;
-    const Vec3d p(x, y, z);
-    if (p.cwiseAbs().maxCoeff() > kShiftThreshold)
-      cloud_.origin = (p / kShiftStep).array().round().matrix() * kShiftStep;
+    held_.insert(held_.end(), v, v + columns_.size());
+    held_where_.push_back(where);
+    held_kind_ = where_kind;
+    if (held_where_.size() >= held_limit_) choose_origin();
+    return;
   }
+  store(v, where_kind, where);
+}
+
+void CloudBuilder::choose_origin() {
+  origin_set_ = true;
+  const std::size_t n = held_where_.size(), stride = columns_.size();
+  if (n > 0) {
+    std::vector<double> values(n);
+    Vec3d median;
+    const int axis_column[3] = {ix_, iy_, iz_};
+    for (int a = 0; a < 3; ++a) {
+      for (std::size_t r = 0; r < n; ++r) values[r] = held_[r * stride + axis_column[a]];
+      std::nth_element(values.begin(), values.begin() + (n - 1) / 2, values.end());
+      median[a] = values[(n - 1) / 2];
+    }
+    if (median.cwiseAbs().maxCoeff() > kShiftThreshold)
+      cloud_.origin = (median / kShiftStep).array().round().matrix() * kShiftStep;
+  }
+  const std::vector<double> held = std::move(held_);
+  const std::vector<std::size_t> where = std::move(held_where_);
+  held_ = {};
+  held_where_ = {};
+  for (std::size_t r = 0; r < n; ++r) store(held.data() + r * stride, held_kind_, where[r]);
+}
+
+void CloudBuilder::store(const double* v, const char* where_kind, std::size_t where) {
+  const double x = v[ix_], y = v[iy_], z = v[iz_];
   // A finite coordinate far from the origin (1e300 after 1.0) overflows float: no point either.
   const Vec3f local(static_cast<float>(x - cloud_.origin.x()), static_cast<float>(y - cloud_.origin.y()),
                     static_cast<float>(z - cloud_.origin.z()));
@@ -124,6 +196,11 @@ void CloudBuilder::add(const double* v, const char* where_kind, std::size_t wher
   }
   if (cloud_.points.size() >= std::numeric_limits<std::uint32_t>::max())
     throw Error(source_ + ": more than 4294967295 points are not supported");
+  if (!holds(x, local.x(), 0) || !holds(y, local.y(), 1) || !holds(z, local.z(), 2)) {
+    const Vec3d world(x, y, z);
+    worst_float_error_ = std::max(worst_float_error_, (world - cloud_.origin - local.cast<double>()).cwiseAbs().maxCoeff());
+    cloud_.exact.push_back({static_cast<std::uint32_t>(cloud_.points.size()), world});
+  }
   cloud_.points.push_back(local);
   if (inormal_[0] >= 0) {
     Vec3f n(static_cast<float>(v[inormal_[0]]), static_cast<float>(v[inormal_[1]]),
@@ -144,7 +221,7 @@ void CloudBuilder::add_many(const double* v, std::size_t records, const char* wh
                             std::size_t where_step) {
   const std::size_t stride = columns_.size();
   std::size_t r = 0;
-  // Until the first finite point has set the origin, and near the point limit, one at a time.
+  // Until the origin is chosen, and near the point limit, one at a time.
   for (; r < records && !origin_set_; ++r) add(v + r * stride, where_kind, first_where + r * where_step);
   const std::size_t base = cloud_.points.size();
   if (base + (records - r) >= std::numeric_limits<std::uint32_t>::max()) {
@@ -170,6 +247,7 @@ void CloudBuilder::add_many(const double* v, std::size_t records, const char* wh
   Vec3f* const normal = normals ? cloud_.normals.data() : nullptr;
   Rgb8* const colour = colours ? cloud_.colours.data() : nullptr;
   const std::size_t nfields = field_columns_.size();
+  const bool text = written_ == Written::text;
   std::size_t k = base;
   for (; r < records; ++r) {
     const double* row = v + r * stride;
@@ -185,6 +263,19 @@ void CloudBuilder::add_many(const double* v, std::size_t records, const char* wh
       continue;
     }
     points[k] = local;
+    // The error float32 makes, against the file's own precision (see holds()).
+    const double error[3] = {std::abs(x - (o.x() + static_cast<double>(local.x()))),
+                             std::abs(y - (o.y() + static_cast<double>(local.y()))),
+                             std::abs(z - (o.z() + static_cast<double>(local.z())))};
+    const double worst = std::max({error[0], error[1], error[2]});
+    const double xyz[3] = {x, y, z};
+    // One test against the largest error first: it passes for all but a few text points.
+    const bool held = worst == 0 || (text && (decimal_multiples(xyz, 3, 2 * worst) ||
+                                              (holds(x, local.x(), 0) && holds(y, local.y(), 1) && holds(z, local.z(), 2))));
+    if (!held) {
+      worst_float_error_ = std::max(worst_float_error_, worst);
+      cloud_.exact.push_back({static_cast<std::uint32_t>(k), Vec3d(x, y, z)});
+    }
     if (normal) {
       Vec3f n(static_cast<float>(row[in0]), static_cast<float>(row[in1]), static_cast<float>(row[in2]));
       if (!n.allFinite()) n.setZero();
@@ -199,10 +290,19 @@ void CloudBuilder::add_many(const double* v, std::size_t records, const char* wh
 }
 
 Cloud CloudBuilder::finish(ReadReport& report) {
+  if (!origin_set_) choose_origin();
   report.dropped_nonfinite = dropped_;
   if (dropped_ > 0)
     report.warnings.push_back(source_ + ": dropped " + std::to_string(dropped_) +
                               " point(s) with NaN/Inf coordinates");
+  if (!cloud_.exact.empty()) {
+    char error[32];
+    std::snprintf(error, sizeof error, "%.3g", worst_float_error_);
+    report.warnings.push_back(source_ + ": float32 holds " + std::to_string(cloud_.exact.size()) +
+                              " point(s) less precisely than the file wrote them (off by up to " + error +
+                              ": they lie far from the origin, or the file has finer digits); computations use "
+                              "those float32 positions, written files the coordinates as read");
+  }
   if (!cloud_.normals.empty()) {
     bool any = false;
     for (auto& n : cloud_.normals) {

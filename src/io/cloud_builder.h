@@ -1,6 +1,6 @@
 #pragma once
 // Internal: collects records from any reader into a Cloud, so that every format handles
-// NaN/Inf points, the global shift and optional arrays the same way.
+// NaN/Inf points, the global shift, exact coordinates and optional arrays the same way.
 #include <cloudcurves/core/cloud.h>
 #include <cloudcurves/io/cloud_io.h>
 
@@ -19,10 +19,15 @@ struct Column {
   double colour_scale = 1;   // multiplies red/green/blue (255 for float colours in [0, 1])
 };
 
+// How the file wrote its coordinates, which says how precise they are: text is as precise as its
+// last digit (a float32 position within half of it holds the value as well as the file did);
+// binary values are exact, so any difference counts.
+enum class Written { text, binary };
+
 class CloudBuilder {
  public:
   // `columns` must contain x, y and z exactly once. Throws Error naming `source` otherwise.
-  CloudBuilder(std::vector<Column> columns, std::string source, const ReadOptions& options);
+  CloudBuilder(std::vector<Column> columns, std::string source, const ReadOptions& options, Written written);
 
   void reserve(std::size_t points);
   // One record, values in column order. `where` names the record for --strict messages
@@ -42,6 +47,14 @@ class CloudBuilder {
   Cloud finish(ReadReport& report);
 
  private:
+  // The origin from the records held back so far, which then go through add() again.
+  void choose_origin();
+  // Stores the point of record `v`, its position already known to be finite.
+  void store(const double* v, const char* where_kind, std::size_t where);
+  // Whether the float32 local position `local` holds world coordinate `x` (axis a) as precisely
+  // as the file wrote it.
+  bool holds(double x, float local, int a) const;
+
   std::vector<Column> columns_;
   std::string source_;
   bool strict_;
@@ -49,8 +62,15 @@ class CloudBuilder {
   int inormal_[3] = {-1, -1, -1};
   int icolour_[3] = {-1, -1, -1};
   std::vector<int> field_columns_;
+  Written written_;
   bool origin_set_ = false;
+  // Until the origin is chosen: the first records (values, and where each was) held back.
+  std::size_t held_limit_ = 0;
+  std::vector<double> held_;
+  std::vector<std::size_t> held_where_;
+  const char* held_kind_ = "line";
   std::size_t dropped_ = 0;
+  double worst_float_error_ = 0;  // over the points kept in Cloud::exact
   Cloud cloud_;
 };
 

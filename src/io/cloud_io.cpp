@@ -9,6 +9,7 @@
 
 #include "atomic_file.h"
 #include "readers.h"
+#include "world_coordinates.h"
 
 namespace cloudcurves {
 
@@ -21,12 +22,14 @@ std::string lower_extension(const std::string& path) {
 }
 
 bool is_csv(const std::string& path) { return lower_extension(path) == ".csv"; }
+bool is_pts(const std::string& path) { return lower_extension(path) == ".pts"; }
 
 // The cloud with its points back in source order, or the cloud itself when already so.
 const Cloud& in_source_order(const Cloud& cloud, Cloud& scratch) {
   if (cloud.input_order.empty()) return cloud;
   const std::size_t n = cloud.size();
   scratch.origin = cloud.origin;
+  scratch.exact = cloud.exact;  // keyed by source position: the same in source order
   scratch.points.resize(n);
   if (cloud.has_normals()) scratch.normals.resize(n);
   if (cloud.has_colours()) scratch.colours.resize(n);
@@ -42,8 +45,46 @@ const Cloud& in_source_order(const Cloud& cloud, Cloud& scratch) {
   return scratch;
 }
 
-void write_format(std::ostream& out, CloudFormat format, const Cloud& cloud, const WriteOptions& options,
+// How `format` will hold `cloud`: the encoding, the options adjusted, what is left out.
+struct WritePlan {
+  WriteOptions options;
+  WriteReport report;
+};
+
+WritePlan plan_write(const std::string& name, CloudFormat format, bool pts, const Cloud& cloud,
+                     const WriteOptions& options) {
+  WritePlan plan{options, {}};
+  auto& warnings = plan.report.warnings;
+  std::vector<std::string> lost;
+  const std::size_t fields = cloud.fields.size();
+  if (format == CloudFormat::pcd && !options.ascii && io_detail::needs_double(cloud)) {
+    plan.options.ascii = true;
+    warnings.push_back(name + ": written as PCD DATA ascii: its coordinates need F 8 (a global shift or exact "
+                              "points), which Open3D 0.16 reads as zeros from binary PCD");
+  }
+  if (format == CloudFormat::ply) plan.report.encoding = plan.options.ascii ? "ascii" : "binary_little_endian";
+  else if (format == CloudFormat::pcd) plan.report.encoding = plan.options.ascii ? "ascii" : "binary";
+  else plan.report.encoding = "ascii";
+  if (format == CloudFormat::off || format == CloudFormat::obj || pts) {
+    if (cloud.has_normals() && format != CloudFormat::obj) lost.push_back("normals");
+    if (cloud.has_colours() && !pts) lost.push_back("colours");
+    const std::size_t kept = pts && io_detail::pts_intensity(cloud) ? 1 : 0;
+    if (fields > kept) lost.push_back(std::to_string(fields - kept) + " scalar field(s)");
+  }
+  if (!lost.empty()) {
+    std::string list;
+    for (std::size_t k = 0; k < lost.size(); ++k) list += (k ? ", " : "") + lost[k];
+    warnings.push_back(name + ": " + (pts ? "PTS" : format_name(format)) + " cannot hold " + list + "; left out");
+  }
+  return plan;
+}
+
+void write_format(std::ostream& out, CloudFormat format, bool pts, const Cloud& cloud, const WriteOptions& options,
                   char separator) {
+  if (pts) {
+    io_detail::write_pts(out, cloud, options);
+    return;
+  }
   switch (format) {
     case CloudFormat::ply: io_detail::write_ply(out, cloud, options); break;
     case CloudFormat::xyz: io_detail::write_xyz(out, cloud, options, separator); break;
@@ -103,24 +144,28 @@ ReadResult read_cloud(const std::string& path, const ReadOptions& options) {
   return result;
 }
 
-void write_cloud(std::ostream& out, CloudFormat format, const Cloud& cloud, const WriteOptions& options) {
+WriteReport write_cloud(std::ostream& out, CloudFormat format, const Cloud& cloud, const WriteOptions& options) {
   cloud.validate();
+  WritePlan plan = plan_write("write_cloud", format, false, cloud, options);
   Cloud scratch;
-  write_format(out, format, in_source_order(cloud, scratch), options, ' ');
+  write_format(out, format, false, in_source_order(cloud, scratch), plan.options, ' ');
   if (!out) throw Error("write_cloud: write failed");
+  return std::move(plan.report);
 }
 
-void write_cloud(const std::string& path, const Cloud& cloud, const WriteOptions& options) {
+WriteReport write_cloud(const std::string& path, const Cloud& cloud, const WriteOptions& options) {
   const CloudFormat format = format_for_path(path);
   cloud.validate();
   if (cloud.empty()) throw Error(path + ": refusing to write an empty cloud");
   if (options.precision < 1 || options.precision > 17)
     throw Error("write_cloud: precision=" + std::to_string(options.precision) + " is outside 1..17");
+  WritePlan plan = plan_write(path, format, is_pts(path), cloud, options);
   Cloud scratch;
   const Cloud& ordered = in_source_order(cloud, scratch);
   io_detail::AtomicFile file(path);
-  write_format(file.stream(), format, ordered, options, is_csv(path) ? ',' : ' ');
+  write_format(file.stream(), format, is_pts(path), ordered, plan.options, is_csv(path) ? ',' : ' ');
   file.commit();
+  return std::move(plan.report);
 }
 
 }  // namespace cloudcurves

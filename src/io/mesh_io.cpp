@@ -1,6 +1,7 @@
 // Faces of OFF and OBJ files. The vertices come from the cloud readers (strict, so no vertex is
 // dropped and face indices stay valid); a second pass over the text reads the faces.
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/printable.h>
 #include <cloudcurves/io/cloud_io.h>
 #include <cloudcurves/io/mesh_io.h>
 
@@ -55,8 +56,8 @@ std::string_view strip_comment(std::string_view line) {
   return io_detail::trim(hash == std::string_view::npos ? line : line.substr(0, hash));
 }
 
-void read_off_faces(std::istream& in, FaceParser& parser, std::size_t vertex_count) {
-  TextReader reader(in);
+void read_off_faces(std::istream& in, const std::string& name, FaceParser& parser, std::size_t vertex_count) {
+  TextReader reader(in, name);
   std::string_view line, content;
   auto next_content = [&] {
     while (reader.next(line)) {
@@ -103,8 +104,8 @@ void read_off_faces(std::istream& in, FaceParser& parser, std::size_t vertex_cou
   }
 }
 
-void read_obj_faces(std::istream& in, FaceParser& parser) {
-  TextReader reader(in);
+void read_obj_faces(std::istream& in, const std::string& name, FaceParser& parser) {
+  TextReader reader(in, name);
   std::string_view line;
   std::vector<std::string_view> parts(1024);
   std::vector<long long> polygon;
@@ -125,7 +126,7 @@ void read_obj_faces(std::istream& in, FaceParser& parser) {
       const std::string_view token = parts[j].substr(0, parts[j].find('/'));
       long long index = 0;
       if (!parse_integer(token, index) || index == 0)
-        parser.fail(reader.line_number(), "'" + std::string(parts[j].substr(0, 40)) + "' is not a vertex reference");
+        parser.fail(reader.line_number(), quoted_text(parts[j], 40) + " is not a vertex reference");
       polygon.push_back(index > 0 ? index - 1 : vertices_so_far + index);
     }
     parser.add_polygon(polygon, reader.line_number());
@@ -150,9 +151,9 @@ TriangleMesh read_triangle_mesh(std::istream& in, CloudFormat format, const std:
   std::istringstream face_pass(bytes);
   FaceParser parser(name, mesh.vertices.size(), mesh);
   if (format == CloudFormat::off) {
-    read_off_faces(face_pass, parser, mesh.vertices.size());
+    read_off_faces(face_pass, name, parser, mesh.vertices.size());
   } else {
-    read_obj_faces(face_pass, parser);
+    read_obj_faces(face_pass, name, parser);
   }
   if (mesh.triangles.empty()) throw Error(name + ": the file has no faces");
   return mesh;

@@ -1,6 +1,7 @@
 // Wavefront OBJ vertices: 'v' (with MeshLab's optional vertex colours) and 'vn' records; faces are
 // counted, every other record is ignored. Rules in docs/formats.md, section "OBJ".
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/printable.h>
 
 #include <algorithm>
 #include <cmath>
@@ -9,6 +10,7 @@
 #include "cloud_builder.h"
 #include "readers.h"
 #include "text_reader.h"
+#include "world_coordinates.h"
 
 namespace cloudcurves::io_detail {
 
@@ -19,7 +21,7 @@ constexpr std::size_t kMaxValues = 16;
 class ObjReader {
  public:
   ObjReader(std::istream& in, const std::string& name, const ReadOptions& options)
-      : name_(name), options_(options), reader_(in) {}
+      : name_(name), options_(options), reader_(in, name) {}
   ReadResult read();
 
  private:
@@ -42,7 +44,7 @@ std::size_t ObjReader::parse_values(std::string_view rest, const char* keyword, 
   double ignored;
   for (std::size_t i = 0; i < count; ++i)
     if (!parse_double(tokens[i], ignored))
-      fail("'" + std::string(tokens[i].substr(0, 64)) + "' in a '" + keyword + "' record is not a number");
+      fail(quoted_text(tokens[i], 64) + " in a '" + keyword + "' record is not a number");
   fail(std::string("more than ") + std::to_string(kMaxValues) + " values in a '" + keyword + "' record");
 }
 
@@ -104,7 +106,7 @@ ReadResult ObjReader::read() {
   const double scale = max_colour <= 1 ? 255 : 1;
   if (use_colours)
     columns.insert(columns.end(), {{Role::red, "red", scale}, {Role::green, "green", scale}, {Role::blue, "blue", scale}});
-  CloudBuilder builder(std::move(columns), name_, options_);
+  CloudBuilder builder(std::move(columns), name_, options_, Written::text);
   builder.reserve(nv);
   for (std::size_t i = 0; i < nv; ++i) {
     double record[9];
@@ -142,9 +144,12 @@ void write_obj(std::ostream& out, const Cloud& cloud, const WriteOptions& option
     buffer += '\n';
     flush_if_full(out, buffer);
   };
+  WorldCoordinates coordinates(cloud);
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const Vec3d p = cloud.world(i);
-    row("v ", p.x(), p.y(), p.z(), world);
+    buffer += "v ";
+    append_world(buffer, coordinates, i, world, ' ');
+    buffer += '\n';
+    flush_if_full(out, buffer);
   }
   if (cloud.has_normals())
     for (const Vec3f& n : cloud.normals) row("vn ", n.x(), n.y(), n.z(), precision);

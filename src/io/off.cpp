@@ -1,6 +1,7 @@
 // OFF (Geomview's Object File Format) vertices: OFF, COFF, NOFF, NCOFF/CNOFF and STOFF variants,
 // counts on their own line or on the header line. Faces are counted, not parsed.
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/printable.h>
 
 #include <algorithm>
 #include <charconv>
@@ -10,6 +11,7 @@
 #include "cloud_builder.h"
 #include "readers.h"
 #include "text_reader.h"
+#include "world_coordinates.h"
 
 namespace cloudcurves::io_detail {
 
@@ -25,7 +27,7 @@ struct OffKind {
 class OffReader {
  public:
   OffReader(std::istream& in, const std::string& name, const ReadOptions& options)
-      : name_(name), options_(options), bytes_left_(remaining_bytes(in)), reader_(in) {}
+      : name_(name), options_(options), bytes_left_(remaining_bytes(in)), reader_(in, name) {}
   ReadResult read();
 
  private:
@@ -75,11 +77,11 @@ OffKind OffReader::parse_keyword(std::string_view keyword) const {
 
 std::size_t OffReader::parse_count(std::string_view token, const char* what) const {
   unsigned long long value = 0;
-  if (!is_unsigned_integer(token)) fail(std::string("bad ") + what + " count '" + std::string(token.substr(0, 40)) + "'");
+  if (!is_unsigned_integer(token)) fail(std::string("bad ") + what + " count " + quoted_text(token, 40));
   if (token.front() == '+') token.remove_prefix(1);
   const auto result = std::from_chars(token.data(), token.data() + token.size(), value);
   if (result.ec != std::errc() || value > 0xFFFFFFFFull)
-    fail(std::string(what) + " count '" + std::string(token.substr(0, 40)) + "' is out of range");
+    fail(std::string(what) + " count " + quoted_text(token, 40) + " is out of range");
   return static_cast<std::size_t>(value);
 }
 
@@ -89,7 +91,7 @@ void OffReader::fail_token(std::string_view content) const {
   double ignored;
   for (std::size_t i = 0; i < n; ++i)
     if (!parse_double(tokens[i], ignored))
-      fail("'" + std::string(tokens[i].substr(0, 64)) + "' is not a number (value " + std::to_string(i + 1) + ")");
+      fail(quoted_text(tokens[i], 64) + " is not a number (value " + std::to_string(i + 1) + ")");
   fail("more than " + std::to_string(kMaxValues) + " values on a vertex line");
 }
 
@@ -111,7 +113,7 @@ ReadResult OffReader::read() {
     first = 0;
   }
   if (n - first < 2 || n - first > 3)
-    fail("expected the counts 'vertices faces edges', found '" + std::string(content.substr(0, 80)) + "'");
+    fail("expected the counts 'vertices faces edges', found " + quoted_text(content, 80));
   const std::size_t nv = parse_count(tokens[first], "vertex");
   const std::size_t nf = parse_count(tokens[first + 1], "face");
   if (n - first == 3) parse_count(tokens[first + 2], "edge");
@@ -121,7 +123,7 @@ ReadResult OffReader::read() {
   if (kind.colour) columns.insert(columns.end(), {{Role::red, "red"}, {Role::green, "green"}, {Role::blue, "blue"}});
   const std::size_t base = kind.normal ? 6 : 3;
   const std::size_t needed = base + (kind.colour ? 3 : 0) + (kind.texture ? 2 : 0);
-  CloudBuilder builder(std::move(columns), name_, options_);
+  CloudBuilder builder(std::move(columns), name_, options_, Written::text);
   // A count that lies is capped by what the bytes left can hold (a vertex takes at least 6).
   builder.reserve(std::min(nv, bytes_left_ ? *bytes_left_ / 6 + 1 : std::size_t(1) << 20));
 
@@ -175,13 +177,9 @@ void write_off(std::ostream& out, const Cloud& cloud, const WriteOptions& option
   std::string buffer = "OFF\n";
   append_uint(buffer, cloud.size());
   buffer += " 0 0\n";
+  WorldCoordinates coordinates(cloud);
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const Vec3d p = cloud.world(i);
-    append_double(buffer, p.x(), world);
-    buffer += ' ';
-    append_double(buffer, p.y(), world);
-    buffer += ' ';
-    append_double(buffer, p.z(), world);
+    append_world(buffer, coordinates, i, world, ' ');
     buffer += '\n';
     flush_if_full(out, buffer);
   }

@@ -1,5 +1,6 @@
 // PCD header parsing (the data is read in pcd_reader.cpp, written in pcd_writer.cpp).
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/printable.h>
 
 #include <algorithm>
 #include <cctype>
@@ -114,7 +115,7 @@ PcdHeader read_pcd_header(std::istream& in, const std::string& name) {
     int key = -1;
     for (int k = 0; k < n_keys; ++k)
       if (iequals(t[0], key_names[k])) key = k;
-    if (key < 0) throw fail("unknown header key '" + std::string(t[0].substr(0, 40)) + "' (not a PCD file?)");
+    if (key < 0) throw fail("unknown header key " + quoted_text(t[0], 40) + " (not a PCD file?)");
     if (seen[key]) throw fail(std::string(key_names[key]) + " given twice (first on line " + std::to_string(seen[key]) + ")");
     seen[key] = line_no;
     if (key != fields && key != size && key != type && key != count && key != viewpoint && key != version &&
@@ -139,7 +140,7 @@ PcdHeader read_pcd_header(std::istream& in, const std::string& name) {
         expect_per_field(t, "SIZE");
         for (std::size_t i = 1; i < t.size(); ++i) {
           if (!parse_uint(t[i], value) || (value != 1 && value != 2 && value != 4 && value != 8))
-            throw fail("SIZE '" + std::string(t[i].substr(0, 20)) + "' of field '" + h.fields[i - 1].name +
+            throw fail("SIZE " + quoted_text(t[i], 20) + " of field '" + h.fields[i - 1].name +
                        "' is not 1, 2, 4 or 8");
           h.fields[i - 1].size = static_cast<std::size_t>(value);
         }
@@ -149,7 +150,7 @@ PcdHeader read_pcd_header(std::istream& in, const std::string& name) {
         for (std::size_t i = 1; i < t.size(); ++i) {
           const std::string_view s = t[i];
           if (s.size() != 1 || (s[0] != 'I' && s[0] != 'U' && s[0] != 'F'))
-            throw fail("TYPE '" + std::string(s.substr(0, 20)) + "' of field '" + h.fields[i - 1].name +
+            throw fail("TYPE " + quoted_text(s, 20) + " of field '" + h.fields[i - 1].name +
                        "' is not I, U or F");
           h.fields[i - 1].type = s[0];
         }
@@ -158,7 +159,7 @@ PcdHeader read_pcd_header(std::istream& in, const std::string& name) {
         expect_per_field(t, "COUNT");
         for (std::size_t i = 1; i < t.size(); ++i) {
           if (!parse_uint(t[i], value) || value == 0 || value > kPcdMaxValues)
-            throw fail("COUNT '" + std::string(t[i].substr(0, 20)) + "' of field '" + h.fields[i - 1].name +
+            throw fail("COUNT " + quoted_text(t[i], 20) + " of field '" + h.fields[i - 1].name +
                        "' is not in 1.." + std::to_string(kPcdMaxValues));
           h.fields[i - 1].count = static_cast<std::size_t>(value);
         }
@@ -167,21 +168,21 @@ PcdHeader read_pcd_header(std::istream& in, const std::string& name) {
       case height:
       case points:
         if (!parse_uint(t[1], value))
-          throw fail(std::string(key_names[key]) + " '" + std::string(t[1].substr(0, 20)) + "' is not a non-negative integer");
+          throw fail(std::string(key_names[key]) + " " + quoted_text(t[1], 20) + " is not a non-negative integer");
         (key == width ? h.width : key == height ? h.height : declared_points) = value;
         break;
       case viewpoint: {
         if (t.size() != 8) throw fail("VIEWPOINT needs 7 numbers (tx ty tz qw qx qy qz)");
         double v;
         for (std::size_t i = 1; i < t.size(); ++i)
-          if (!parse_double(t[i], v)) throw fail("VIEWPOINT value '" + std::string(t[i].substr(0, 20)) + "' is not a number");
+          if (!parse_double(t[i], v)) throw fail("VIEWPOINT value " + quoted_text(t[i], 20) + " is not a number");
         break;  // the sensor pose; points are already in the cloud's frame
       }
       case data:
         if (iequals(t[1], "ascii")) h.data = PcdData::ascii;
         else if (iequals(t[1], "binary")) h.data = PcdData::binary;
         else if (iequals(t[1], "binary_compressed")) h.data = PcdData::binary_compressed;
-        else throw fail("unknown DATA '" + std::string(t[1].substr(0, 40)) + "' (expected ascii, binary or binary_compressed)");
+        else throw fail("unknown DATA " + quoted_text(t[1], 40) + " (expected ascii, binary or binary_compressed)");
         break;
     }
   }

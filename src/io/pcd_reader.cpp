@@ -1,6 +1,7 @@
 // PCD reader: ascii, binary (point-major records) and binary_compressed (LZF, field-major).
 // Every value goes through CloudBuilder, so organized clouds lose their NaN points there.
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/printable.h>
 
 #include <lzf.h>
 
@@ -99,7 +100,7 @@ class PcdReader {
     plan();
     ReadResult result;
     result.report.encoding = pcd_data_name(h_.data);
-    CloudBuilder builder(columns_, name_, options_);
+    CloudBuilder builder(columns_, name_, options_, h_.data == PcdData::ascii ? Written::text : Written::binary);
     builder_ = &builder;
     std::uint64_t expect = h_.points;
     if (left_) {
@@ -279,7 +280,7 @@ class PcdReader {
   }
 
   void read_ascii() {
-    TextReader text(in_);
+    TextReader text(in_, name_, h_.lines);
     std::vector<std::string_view> tokens(h_.values + 1);
     std::vector<double> row(columns_.size());
     std::string_view line;
@@ -309,7 +310,7 @@ class PcdReader {
         const std::string_view t = tokens[s.token];
         double v;
         if (!parse_double(t, v))
-          fail_at("line", line_no, "'" + std::string(t.substr(0, 40)) + "' is not a number (field '" +
+          fail_at("line", line_no, quoted_text(t, 40) + " is not a number (field '" +
                                        h_.fields[s.field].name + "')");
         if (s.packed_rgb) {
           // PCL writes the packed bits as an integer; older files print the float itself.

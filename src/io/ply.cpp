@@ -1,5 +1,6 @@
 // PLY header parsing (the data is read in ply_reader.cpp, written in ply_writer.cpp).
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/printable.h>
 
 #include <charconv>
 #include <string_view>
@@ -136,7 +137,7 @@ PlyHeader read_ply_header(std::istream& in, const std::string& name) {
       if (tok[1] == "ascii") header.encoding = PlyEncoding::ascii;
       else if (tok[1] == "binary_little_endian") header.encoding = PlyEncoding::binary_little_endian;
       else if (tok[1] == "binary_big_endian") header.encoding = PlyEncoding::binary_big_endian;
-      else throw fail("unknown format '" + std::string(tok[1]) + "'");
+      else throw fail("unknown format " + quoted_text(tok[1]));
       have_format = true;
     } else if (key == "element") {
       if (n != 3) throw fail("expected 'element <name> <count>'");
@@ -147,7 +148,7 @@ PlyHeader read_ply_header(std::istream& in, const std::string& name) {
       const char* last = first + tok[2].size();
       const auto r = std::from_chars(first, last, element.count);
       if (r.ec != std::errc() || r.ptr != last)
-        throw fail("element count '" + std::string(tok[2]) + "' is not a non-negative integer");
+        throw fail("element count " + quoted_text(tok[2]) + " is not a non-negative integer");
       for (const auto& e : header.elements)
         if (e.name == element.name) throw fail("element '" + element.name + "' declared twice");
       header.elements.push_back(std::move(element));
@@ -158,14 +159,14 @@ PlyHeader read_ply_header(std::istream& in, const std::string& name) {
       p.line = lines.lines();
       if (n >= 2 && tok[1] == "list") {
         if (n != 5) throw fail("expected 'property list <count type> <item type> <name>'");
-        if (!parse_type(tok[2], p.count_type)) throw fail("unknown type '" + std::string(tok[2]) + "'");
-        if (ply_type_is_float(p.count_type)) throw fail("list count type '" + std::string(tok[2]) + "' is not an integer type");
-        if (!parse_type(tok[3], p.type)) throw fail("unknown type '" + std::string(tok[3]) + "'");
+        if (!parse_type(tok[2], p.count_type)) throw fail("unknown type " + quoted_text(tok[2]));
+        if (ply_type_is_float(p.count_type)) throw fail("list count type " + quoted_text(tok[2]) + " is not an integer type");
+        if (!parse_type(tok[3], p.type)) throw fail("unknown type " + quoted_text(tok[3]));
         p.is_list = true;
         p.name = std::string(tok[4]);
       } else {
         if (n != 3) throw fail("expected 'property <type> <name>'");
-        if (!parse_type(tok[1], p.type)) throw fail("unknown type '" + std::string(tok[1]) + "'");
+        if (!parse_type(tok[1], p.type)) throw fail("unknown type " + quoted_text(tok[1]));
         p.name = std::string(tok[2]);
       }
       for (const auto& q : element.properties)
@@ -176,7 +177,7 @@ PlyHeader read_ply_header(std::istream& in, const std::string& name) {
         throw fail("more than " + std::to_string(kPlyMaxProperties) + " properties in element '" + element.name + "'");
       element.properties.push_back(std::move(p));
     } else {
-      throw fail("unknown header keyword '" + std::string(key) + "'");
+      throw fail("unknown header keyword " + quoted_text(key));
     }
   }
   if (!have_format) throw fail("header has no 'format' line");

@@ -2,6 +2,7 @@
 // CloudBuilder. Binary data is read in large blocks and decoded at precomputed offsets; elements
 // before the vertex element are skipped, those after it are not read at all.
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/printable.h>
 
 #include <algorithm>
 #include <cmath>
@@ -358,7 +359,7 @@ class PlyBodyReader {
   }
 
   void read_ascii() {
-    TextReader text(in_);
+    TextReader text(in_, name_, header_.lines);
     const std::size_t first_line = header_.lines;
     auto line_no = [&] { return first_line + text.line_number(); };
     std::string_view line;
@@ -389,13 +390,13 @@ class PlyBodyReader {
         ++found;
         double value;
         if (!parse_double(token, value))
-          ascii_fail(line_no(), "'" + std::string(token.substr(0, 40)) + "' is not a number (property '" + p.name + "')");
+          ascii_fail(line_no(), quoted_text(token, 40) + " is not a number (property '" + p.name + "')");
         if (!p.is_list) {
           values[column++] = value;
           continue;
         }
         if (!(value >= 0 && value < 1e18) || value != std::floor(value))
-          ascii_fail(line_no(), "list length '" + std::string(token.substr(0, 40)) + "' of property '" + p.name +
+          ascii_fail(line_no(), "list length " + quoted_text(token, 40) + " of property '" + p.name +
                                     "' is not a non-negative integer");
         for (auto k = static_cast<std::uint64_t>(value); k > 0; --k) {
           if (!next_token(line, pos, token))
@@ -466,7 +467,8 @@ ReadResult read_ply(std::istream& in, const std::string& name, const ReadOptions
   }
 
   const std::optional<std::uint64_t> left = bytes_left(in);
-  CloudBuilder builder(std::move(columns), name, options);
+  CloudBuilder builder(std::move(columns), name, options,
+                       header.encoding == PlyEncoding::ascii ? Written::text : Written::binary);
   std::uint64_t expect = v.count;
   if (header.encoding == PlyEncoding::ascii) {
     // Each value takes a character and a separator at least.

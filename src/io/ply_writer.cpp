@@ -1,5 +1,6 @@
 // PLY writer: binary_little_endian (default) or ascii. Coordinates are float, or double world
-// coordinates when the cloud has a global shift, so georeferenced clouds keep their precision.
+// coordinates when the cloud has a global shift or exact points, so georeferenced clouds keep
+// their precision.
 #include <cloudcurves/core/error.h>
 
 #include <algorithm>
@@ -12,6 +13,7 @@
 
 #include "readers.h"
 #include "text_reader.h"
+#include "world_coordinates.h"
 #include "write_support.h"
 
 namespace cloudcurves::io_detail {
@@ -31,7 +33,7 @@ void write_ply(std::ostream& out, const Cloud& cloud, const WriteOptions& option
   const bool ascii = options.ascii;
   if (ascii && (options.precision < 1 || options.precision > 17))
     throw Error("write_ply: precision=" + std::to_string(options.precision) + " is outside 1..17");
-  const bool world = !cloud.origin.isZero();
+  const bool world = needs_double(cloud);
   const bool normals = cloud.has_normals(), colours = cloud.has_colours();
   const std::vector<std::string> names = safe_field_names(cloud, kReserved);
 
@@ -51,11 +53,15 @@ void write_ply(std::ostream& out, const Cloud& cloud, const WriteOptions& option
   if (ascii) {
     const int p = options.precision, pw = world_precision(cloud.origin.cwiseAbs().maxCoeff(), p);
     std::string s;
+    WorldCoordinates coordinates(cloud);
     for (std::size_t i = 0; i < n && out; ++i) {
-      for (int a = 0; a < 3; ++a) {
-        if (a) s += ' ';
-        if (world) put_text(s, cloud.origin[a] + static_cast<double>(cloud.points[i][a]), pw);
-        else put_text(s, cloud.points[i][a], p);
+      if (world) {
+        append_world(s, coordinates, i, pw, ' ');
+      } else {
+        for (int a = 0; a < 3; ++a) {
+          if (a) s += ' ';
+          put_text(s, cloud.points[i][a], p);
+        }
       }
       if (normals)
         for (int a = 0; a < 3; ++a) (s += ' '), put_text(s, cloud.normals[i][a], p);
@@ -76,9 +82,12 @@ void write_ply(std::ostream& out, const Cloud& cloud, const WriteOptions& option
 
   std::vector<char> buf;
   buf.reserve(kFlushBytes + 256);
+  WorldCoordinates coordinates(cloud);
   for (std::size_t i = 0; i < n && out; ++i) {
     if (world) {
-      for (int a = 0; a < 3; ++a) put(buf, cloud.origin[a] + static_cast<double>(cloud.points[i][a]));
+      bool exact = false;
+      const Vec3d w = coordinates.at(i, exact);
+      for (int a = 0; a < 3; ++a) put(buf, w[a]);
     } else {
       for (int a = 0; a < 3; ++a) put(buf, cloud.points[i][a]);
     }

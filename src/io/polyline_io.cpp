@@ -4,6 +4,7 @@
 #include <cloudcurves/io/polyline_io.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/printable.h>
 
 #include <algorithm>
 #include <cctype>
@@ -106,7 +107,7 @@ void write_ply_polylines(std::ostream& out, const std::vector<Polyline>& polylin
 // ---- reading OBJ ----
 
 std::vector<Polyline> read_obj_polylines(std::istream& in, const std::string& path) {
-  io_detail::TextReader reader(in);
+  io_detail::TextReader reader(in, path);
   auto fail = [&](const std::string& what) {
     throw Error(path + ": line " + std::to_string(reader.line_number()) + ": " + what);
   };
@@ -130,7 +131,7 @@ std::vector<Polyline> read_obj_polylines(std::istream& in, const std::string& pa
       Eigen::Vector3d p;
       for (int k = 0; k < 3; ++k)
         if (!io_detail::parse_double(tokens[k + 1], p[k]))
-          fail("'" + std::string(tokens[k + 1].substr(0, 64)) + "' in a 'v' record is not a number");
+          fail(quoted_text(tokens[k + 1], 64) + " in a 'v' record is not a number");
       vertices.push_back(p);
     } else if (tokens[0] == "l") {
       if (n < 3) fail("an 'l' record needs at least 2 vertices");
@@ -140,7 +141,7 @@ std::vector<Polyline> read_obj_polylines(std::istream& in, const std::string& pa
         long long index = 0;
         const auto result = std::from_chars(token.data(), token.data() + token.size(), index);
         if (token.empty() || result.ec != std::errc() || result.ptr != token.data() + token.size() || index == 0)
-          fail("'" + std::string(tokens[t].substr(0, 64)) + "' is not a vertex index");
+          fail(quoted_text(tokens[t], 64) + " is not a vertex index");
         // Negative indices count back from the last vertex defined so far.
         if (index < 0) {
           index += static_cast<long long>(vertices.size());
@@ -262,7 +263,7 @@ class BinaryBody : public PlyBody {
 class AsciiBody : public PlyBody {
  public:
   AsciiBody(std::istream& in, std::size_t header_lines, const std::string& path)
-      : reader_(in), path_(path), header_lines_(header_lines) {}
+      : reader_(in, path, header_lines), path_(path), header_lines_(header_lines) {}
   double next(Type type, const char* element, std::size_t record) override {
     while (index_ == tokens_.size()) {
       std::string_view line;

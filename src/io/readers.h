@@ -20,5 +20,9 @@ void write_xyz(std::ostream& out, const Cloud& cloud, const WriteOptions& option
 void write_off(std::ostream& out, const Cloud& cloud, const WriteOptions& options);
 void write_obj(std::ostream& out, const Cloud& cloud, const WriteOptions& options);
 void write_pcd(std::ostream& out, const Cloud& cloud, const WriteOptions& options);
+// Leica PTS (a .pts path of the XYZ family): count line, x y z [intensity] [r g b].
+void write_pts(std::ostream& out, const Cloud& cloud, const WriteOptions& options);
+// The field written as PTS intensity: the one named "intensity" (any case), or nullptr.
+const ScalarField* pts_intensity(const Cloud& cloud);
 
 }  // namespace cloudcurves::io_detail

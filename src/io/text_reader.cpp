@@ -1,5 +1,7 @@
 #include "text_reader.h"
 
+#include <cloudcurves/core/error.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -65,7 +67,9 @@ inline const char* parse_number(const char* p, const char* last, double& value) 
 }  // namespace
 
 // A small input gets a small buffer: readers run on many tiny streams (tests, fuzzing).
-TextReader::TextReader(std::istream& in, std::size_t block) : in_(in) {
+TextReader::TextReader(std::istream& in, std::string name, std::size_t lines_before)
+    : in_(in), name_(std::move(name)), lines_before_(lines_before) {
+  std::size_t block = std::size_t{1} << 20;
   if (const auto left = remaining_bytes(in)) block = std::min(block, *left + 1);
   buffer_.resize(std::max<std::size_t>(block, 64));
 }
@@ -77,7 +81,12 @@ bool TextReader::refill() {
   consumed_ += pos_;
   pos_ = 0;
   end_ = tail;
-  if (end_ == buffer_.size()) buffer_.resize(buffer_.size() * 2);  // one very long line
+  if (end_ == buffer_.size()) {  // one very long line
+    if (end_ >= kMaxTextLine)
+      throw Error(name_ + ": line " + std::to_string(lines_before_ + line_number_ + 1) + ": longer than " +
+                  std::to_string(kMaxTextLine) + " bytes without a line end (not a text point file)");
+    buffer_.resize(buffer_.size() * 2);
+  }
   in_.read(buffer_.data() + end_, static_cast<std::streamsize>(buffer_.size() - end_));
   const auto got = static_cast<std::size_t>(in_.gcount());
   end_ += got;

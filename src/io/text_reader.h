@@ -13,12 +13,20 @@
 
 namespace cloudcurves::io_detail {
 
+// The longest line a text reader accepts: a line of 512 numbers takes about 12 KiB, so anything
+// this long is not a point file (a binary blob, /dev/zero), and reading it must not grow a buffer
+// without bound.
+constexpr std::size_t kMaxTextLine = std::size_t{1} << 20;
+
 class TextReader {
  public:
-  explicit TextReader(std::istream& in, std::size_t block = 1 << 20);
+  // `name` and `lines_before` (lines of a header read by someone else) are for the message of a
+  // line over kMaxTextLine only; line_number() counts from this reader's first line.
+  TextReader(std::istream& in, std::string name, std::size_t lines_before = 0);
   // Next line into `line`; false at end of input. The view stays valid until the next call.
   // A UTF-8 byte order mark before the first line is dropped (Windows editors write one). A
   // stream whose first block has carriage returns and no '\n' has classic Mac line ends ("\r").
+  // Throws Error naming the file and line for a line longer than kMaxTextLine bytes.
   bool next(std::string_view& line);
   std::size_t line_number() const { return line_number_; }
   // Bytes consumed so far (for progress).
@@ -27,6 +35,8 @@ class TextReader {
  private:
   bool refill();
   std::istream& in_;
+  std::string name_;
+  std::size_t lines_before_;
   std::vector<char> buffer_;
   std::size_t pos_ = 0, end_ = 0, consumed_ = 0;
   std::size_t line_number_ = 0;

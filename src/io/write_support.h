@@ -22,11 +22,13 @@ void put(std::vector<char>& buf, T v) {
   buf.insert(buf.end(), bytes, bytes + sizeof(T));
 }
 
-// Appends v as shortest text with `precision` significant digits.
+// Appends v as shortest text with `precision` significant digits; precision 0: the shortest text
+// that reads back as the same value.
 template <typename T>
 void put_text(std::string& s, T v, int precision) {
   char tmp[64];
-  const auto r = std::to_chars(tmp, tmp + sizeof tmp, v, std::chars_format::general, precision);
+  const auto r = precision > 0 ? std::to_chars(tmp, tmp + sizeof tmp, v, std::chars_format::general, precision)
+                               : std::to_chars(tmp, tmp + sizeof tmp, v);
   s.append(tmp, r.ptr);
 }
 

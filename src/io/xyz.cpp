@@ -2,6 +2,7 @@
 // CloudCompare, Leica Cyclone and spreadsheets write. The rules (header detection, column roles,
 // the PTS count line) are in docs/formats.md, section "XYZ, TXT, PTS, ASC, CSV".
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/printable.h>
 
 #include <algorithm>
 #include <cctype>
@@ -13,6 +14,7 @@
 #include "cloud_builder.h"
 #include "readers.h"
 #include "text_reader.h"
+#include "world_coordinates.h"
 
 namespace cloudcurves::io_detail {
 
@@ -148,7 +150,7 @@ struct Row {
 class XyzReader {
  public:
   XyzReader(std::istream& in, const std::string& name, const ReadOptions& options)
-      : in_(in), name_(name), options_(options), reader_(in),
+      : in_(in), name_(name), options_(options), reader_(in, name),
         csv_(has_extension(name, ".csv")), pts_(has_extension(name, ".pts")) {}
 
   ReadResult read();
@@ -181,7 +183,7 @@ bool XyzReader::pts_count_line(std::string_view trimmed, std::size_t& count) con
   if (trimmed.front() == '+') trimmed.remove_prefix(1);
   unsigned long long value = 0;
   const auto result = std::from_chars(trimmed.data(), trimmed.data() + trimmed.size(), value);
-  if (result.ec != std::errc()) fail("point count '" + std::string(trimmed) + "' is out of range");
+  if (result.ec != std::errc()) fail("point count " + quoted_text(trimmed) + " is out of range");
   count = static_cast<std::size_t>(value);
   return true;
 }
@@ -215,7 +217,7 @@ bool XyzReader::read_preamble(std::string_view& first_data) {
       header_ = Header{std::move(*names), reader_.line_number()};
       continue;
     }
-    if (all_words(t)) fail("a header line must name x, y and z columns: '" + std::string(t.substr(0, 200)) + "'");
+    if (all_words(t)) fail("a header line must name x, y and z columns: " + quoted_text(t, 200));
     first_data = t;
     return true;
   }
@@ -229,7 +231,7 @@ void XyzReader::split_row(std::string_view trimmed, Row& row) {
     if (!parse_double(row.tokens[c], row.values[c])) {
       const std::string_view t = row.tokens[c];
       if (t.empty()) fail("column " + std::to_string(c + 1) + " is empty");
-      fail("'" + std::string(t.substr(0, 64)) + "' in column " + std::to_string(c + 1) + " is not a number" +
+      fail(quoted_text(t, 64) + " in column " + std::to_string(c + 1) + " is not a number" +
            (sep_ == ';' && t.find(',') != std::string_view::npos ? " (decimal commas are not supported)" : ""));
     }
   }
@@ -352,7 +354,7 @@ ReadResult XyzReader::read() {
   std::vector<Column> columns = columns_for(row);
   check_unique(columns);
 
-  CloudBuilder builder(std::move(columns), name_, options_);
+  CloudBuilder builder(std::move(columns), name_, options_, Written::text);
   // Sized from the PTS count, else from the bytes left over the first line's length (lines of
   // one file are much alike), which spares the copies of a growing vector. See finish below.
   // A count that lies is capped by what the bytes left can hold (a record takes at least 6).
@@ -450,13 +452,9 @@ void write_xyz(std::ostream& out, const Cloud& cloud, const WriteOptions& option
   for (const auto& f : fields) name(f);
   buffer += '\n';
 
+  WorldCoordinates coordinates(cloud);
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const Vec3d p = cloud.world(i);
-    append_double(buffer, p.x(), world);
-    buffer += separator;
-    append_double(buffer, p.y(), world);
-    buffer += separator;
-    append_double(buffer, p.z(), world);
+    append_world(buffer, coordinates, i, world, separator);
     if (cloud.has_normals())
       for (int k = 0; k < 3; ++k) {
         buffer += separator;

@@ -1,7 +1,9 @@
 #pragma once
 // The point cloud: a plain struct of arrays. Points are float32 in a local frame whose world
 // position is `origin` (a global shift, so georeferenced scans keep sub-millimetre precision);
-// world = origin + point. Optional arrays are either empty or exactly one entry per point.
+// world = origin + point. Optional arrays are either empty or exactly one entry per point. The
+// few points that float32 cannot hold as precisely as their file did (far from the origin) also
+// keep their coordinates as read in `exact`; docs/reliability.md says how the origin is chosen.
 #include <Eigen/Core>
 #include <cstdint>
 #include <limits>
@@ -27,6 +29,12 @@ struct ScalarField {
   std::vector<float> values;
 };
 
+// One point's world coordinates as its file had them (see Cloud::exact).
+struct ExactPoint {
+  std::uint32_t source = 0;  // the point's position in the source order (what input_order holds)
+  Vec3d world = Vec3d::Zero();
+};
+
 struct Cloud {
   std::vector<Vec3f> points;
   std::vector<Vec3f> normals;        // empty, or one unit vector per point
@@ -36,6 +44,10 @@ struct Cloud {
   // Empty when points are in the order they were read; otherwise input_order[i] is the position
   // in the source of the point now stored at i (see reorder_spatially). Writers restore it.
   std::vector<std::uint32_t> input_order;
+  // Points whose float32 position misses their file's coordinates by more than the file's own
+  // precision, sorted by source: writers give these coordinates back, computations use `points`.
+  // Empty for most clouds. Code that moves points must clear it (or the writers undo the move).
+  std::vector<ExactPoint> exact;
 
   std::size_t size() const { return points.size(); }
   bool empty() const { return points.empty(); }
@@ -48,11 +60,18 @@ struct Cloud {
   // Adds (or replaces) a field; `values` must have size() entries. Throws Error otherwise.
   ScalarField& set_field(std::string name, std::vector<float> values);
 
-  Vec3d world(std::size_t i) const { return origin + points[i].cast<double>(); }
+  // World coordinates of the point stored at i: its exact ones where the cloud keeps them.
+  Vec3d world(std::size_t i) const { return exact.empty() ? Vec3d(origin + points[i].cast<double>()) : exact_world(i); }
+  // The entry of `exact` for the point stored at i, or nullptr.
+  const ExactPoint* exact_point(std::size_t i) const;
 
   // Throws Error naming the first inconsistency (array sizes, duplicate field names, a bad
-  // input_order permutation). Called by writers and by algorithms that take a Cloud.
+  // input_order permutation, an unsorted or out-of-range `exact`). Called by writers and by
+  // algorithms that take a Cloud.
   void validate() const;
+
+ private:
+  Vec3d exact_world(std::size_t i) const;
 };
 
 struct Box3d {
@@ -63,7 +82,8 @@ struct Box3d {
   double diagonal() const { return extent().norm(); }
 };
 
-// Axis-aligned bounding box in world coordinates; empty box for an empty cloud.
+// Axis-aligned bounding box in world coordinates (exact ones where the cloud keeps them); empty
+// box for an empty cloud.
 Box3d bounding_box(const Cloud& cloud);
 
 // Bytes held by the cloud's arrays (capacity, not size), for memory reports.

@@ -95,8 +95,9 @@ struct Illustration {
 // in millimetres (the object's extent times options.scale) and its user unit is one print
 // millimetre; coordinates have 0.01 mm precision. An empty line list gives the outlines and the
 // scale bar. Normals, where the cloud has them, shade the analysis style (else the shading comes
-// from the depth raster). Throws Error for an empty cloud, non-finite cloud points or bad
-// options; non-finite line points are skipped (counted in the report).
+// from the depth raster). Throws Error for an empty cloud, non-finite cloud points, bad options or
+// a page over 1e9 mm (1000 km) a side (a scale typed wrong); non-finite line points are skipped
+// (counted in the report).
 Illustration draw_illustration(const Cloud& cloud, const std::vector<FeatureLine>& lines,
                                const IllustrationOptions& options = {});
 

@@ -55,14 +55,24 @@ ReadResult read_cloud(std::istream& in, CloudFormat format, const std::string& n
 
 struct WriteOptions {
   bool ascii = false;   // PLY and PCD: ascii instead of binary (the default)
-  int precision = 9;    // significant digits for ascii floats (9 round-trips float32)
+  int precision = 9;    // significant digits for ascii floats (9 round-trips float32); points
+                        // of Cloud::exact are always written with every digit they need
+};
+
+struct WriteReport {
+  std::string encoding;               // "binary_little_endian", "binary", "ascii"
+  std::vector<std::string> warnings;  // what the format cannot hold and was left out, an encoding
+                                      // other than the one asked for; one line each, naming the file
 };
 
 // Writes all arrays the format can hold (PLY and PCD: everything; XYZ: x y z [nx ny nz]
-// [r g b] [fields] with a header line; OFF/OBJ: positions, OBJ also normals), in the source
-// order when the cloud carries input_order. Throws Error; never leaves a partial file.
-void write_cloud(const std::string& path, const Cloud& cloud, const WriteOptions& options = {});
-void write_cloud(std::ostream& out, CloudFormat format, const Cloud& cloud,
-                 const WriteOptions& options = {});
+// [r g b] [fields] with a header line; PTS: Leica's count line, x y z [intensity] [r g b];
+// OFF/OBJ: positions, OBJ also normals), in the source order when the cloud carries
+// input_order. World coordinates that need double precision (a global shift, Cloud::exact) are
+// double in PLY and F 8 in PCD, which is then written ascii. Throws Error; never leaves a partial
+// file (docs/reliability.md).
+WriteReport write_cloud(const std::string& path, const Cloud& cloud, const WriteOptions& options = {});
+WriteReport write_cloud(std::ostream& out, CloudFormat format, const Cloud& cloud,
+                        const WriteOptions& options = {});
 
 }  // namespace cloudcurves
