@@ -1,5 +1,8 @@
 #include "cli_common.h"
 
+#include <cloudcurves/core/error.h>
+#include <cloudcurves/core/printable.h>
+
 #include <chrono>
 #include <cstdio>
 
@@ -20,7 +23,21 @@ ReadOptions InputOptions::read_options() const {
 }
 
 void warn(const GlobalOptions& global, const std::string& message) {
-  if (!global.quiet) std::fprintf(stderr, "warning: %s\n", message.c_str());
+  if (!global.quiet) std::fprintf(stderr, "warning: %s\n", printable(message).c_str());
+}
+
+void warn_all(const GlobalOptions& global, const std::vector<std::string>& messages) {
+  for (const auto& m : messages) warn(global, m);
+}
+
+void naming_file(const std::string& path, const std::function<void()>& work) {
+  try {
+    work();
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    if (what.compare(0, path.size() + 1, path + ":") == 0) throw;
+    throw Error(path + ": " + what);
+  }
 }
 
 LoadedCloud load(const std::string& path, const InputOptions& input, const GlobalOptions& global, ProgressBar& bar) {
@@ -31,7 +48,7 @@ LoadedCloud load(const std::string& path, const InputOptions& input, const Globa
   LoadedCloud loaded;
   loaded.read_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   bar.clear();
-  for (const auto& w : result.report.warnings) warn(global, w);
+  warn_all(global, result.report.warnings);
   loaded.cloud = std::move(result.cloud);
   loaded.report = std::move(result.report);
   return loaded;

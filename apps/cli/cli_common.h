@@ -45,8 +45,13 @@ struct LoadedCloud {
 // Reads `path`, printing the reader's warnings to stderr (unless quiet).
 LoadedCloud load(const std::string& path, const InputOptions& input, const GlobalOptions& global, ProgressBar& bar);
 
-// Prints "warning: ..." to stderr unless quiet.
+// Prints "warning: ..." to stderr unless quiet, bytes from files escaped (printable()).
 void warn(const GlobalOptions& global, const std::string& message);
+void warn_all(const GlobalOptions& global, const std::vector<std::string>& messages);
+
+// Runs `work`; an Error it throws comes out with `path: ` in front unless it names the path
+// already: the estimators and the projection speak of their arguments, not of the file.
+void naming_file(const std::string& path, const std::function<void()>& work);
 
 Command add_info_command(CLI::App& app, const GlobalOptions& global);
 Command add_convert_command(CLI::App& app, const GlobalOptions& global);

@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "cli_common.h"
+#include "overwrite_guard.h"
 
 namespace cloudcurves::cli {
 
@@ -16,18 +17,14 @@ struct ConvertOptions {
 };
 
 int run_convert(const ConvertOptions& o, const GlobalOptions& global) {
-  const CloudFormat target = format_for_path(o.out);  // refuse a bad extension before reading
+  format_for_path(o.out);  // refuse a bad extension before reading
+  refuse_overwriting_inputs("convert", {o.in}, {o.out});
   ProgressBar bar(global.progress());
   LoadedCloud loaded = load(o.in, o.input, global, bar);
-  if (target == CloudFormat::off || target == CloudFormat::obj || target == CloudFormat::xyz) {
-    if (!loaded.cloud.fields.empty() && target != CloudFormat::xyz)
-      warn(global, o.out + ": " + format_name(target) + " cannot hold scalar fields; " +
-                       std::to_string(loaded.cloud.fields.size()) + " field(s) left out");
-  }
   WriteOptions w;
   w.ascii = o.ascii;
   w.precision = o.precision;
-  write_cloud(o.out, loaded.cloud, w);
+  warn_all(global, write_cloud(o.out, loaded.cloud, w).warnings);
   if (!global.quiet) std::fprintf(stderr, "wrote %zu points to %s\n", loaded.cloud.size(), o.out.c_str());
   return 0;
 }
@@ -38,7 +35,7 @@ Command add_convert_command(CLI::App& app, const GlobalOptions& global) {
   auto options = std::make_shared<ConvertOptions>();
   CLI::App* sub = app.add_subcommand("convert", "Convert a cloud between formats (by extension)");
   sub->add_option("IN", options->in, "Input cloud")->required();
-  sub->add_option("OUT", options->out, "Output cloud; written atomically")->required();
+  sub->add_option("OUT", options->out, "Output cloud; written atomically, never over IN")->required();
   sub->add_flag("--ascii", options->ascii, "PLY/PCD: write ascii instead of binary");
   sub->add_option("--precision", options->precision, "Significant digits of ascii floats")
       ->check(CLI::Range(1, 17))

@@ -11,6 +11,7 @@
 
 #include "cli_common.h"
 #include "estimate_flags.h"
+#include "overwrite_guard.h"
 
 namespace cloudcurves::cli {
 
@@ -51,6 +52,7 @@ int run_curvature(CurvatureCommandOptions& o, const GlobalOptions& global) {
   if (format == CloudFormat::off || format == CloudFormat::obj)
     throw Error(o.out + ": " + format_name(format) + " cannot hold the curvature fields; use .ply, .pcd or .xyz/.txt/.csv");
   CurvatureOptions options = o.estimate.resolve("curvature");
+  refuse_overwriting_inputs("curvature", {o.cloud}, {o.out});
 
   ProgressBar bar(global.progress());
   LoadedCloud loaded = load(o.cloud, o.input, global, bar);
@@ -59,7 +61,8 @@ int run_curvature(CurvatureCommandOptions& o, const GlobalOptions& global) {
   const auto start = std::chrono::steady_clock::now();
   const KdTree tree = index_cloud(cloud);
   const double index_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  CurvatureField field = estimate_curvature(cloud, tree, options, bar.callback());
+  CurvatureField field;
+  naming_file(o.cloud, [&] { field = estimate_curvature(cloud, tree, options, bar.callback()); });
   bar.clear();
   const StageSeconds seconds = field.seconds;
   std::map<PointStatus, std::size_t> counts;
@@ -72,7 +75,7 @@ int run_curvature(CurvatureCommandOptions& o, const GlobalOptions& global) {
   w.ascii = o.ascii;
   w.precision = o.precision;
   const auto write_start = std::chrono::steady_clock::now();
-  write_cloud(o.out, cloud, w);
+  warn_all(global, write_cloud(o.out, cloud, w).warnings);
   const double write_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
   if (!global.quiet) {
     std::fprintf(stderr, "curvature at %zu points:", cloud.size());

@@ -7,6 +7,8 @@
 #include <cstdio>
 
 #include "cli_common.h"
+#include "number_checks.h"
+#include "overwrite_guard.h"
 #include "requests.h"
 #include "projection_flags.h"
 
@@ -29,13 +31,19 @@ int run_draw(const DrawCommandOptions& o, const GlobalOptions& global) {
   options.gamma = o.gamma;
   options.degree = o.degree;
   options.projection = o.projection.options();
+  refuse_overwriting_inputs("draw", {o.cloud, o.design}, {o.out});
   const std::vector<app::DesignEntry> design = app::parse_design(app::JsonInput(o.design));  // refuse a bad request before loading
 
   ProgressBar bar(global.progress());
   LoadedCloud loaded = load(o.cloud, o.input, global, bar);
   Cloud& cloud = loaded.cloud;
-  const KdTree tree = index_cloud(cloud);
-  const ProjectionContext context(cloud, tree);
+  std::unique_ptr<KdTree> tree;
+  std::unique_ptr<ProjectionContext> context_owner;
+  naming_file(o.cloud, [&] {
+    tree = std::make_unique<KdTree>(index_cloud(cloud));
+    context_owner = std::make_unique<ProjectionContext>(cloud, *tree);
+  });
+  const ProjectionContext& context = *context_owner;
 
   std::vector<ExportedCurve> curves;
   for (std::size_t c = 0; c < design.size(); ++c) {
@@ -83,7 +91,9 @@ Command add_draw_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--mode", options->mode, "explicit (Def. 2), subdivide (Def. 3), smooth (Def. 4), spline (Def. 5), smooth-spline (Def. 6)")
       ->check(CLI::IsMember({"explicit", "subdivide", "smooth", "spline", "smooth-spline"}))
       ->capture_default_str();
-  sub->add_option("--gamma", options->gamma, "Smoothness g in [0, 1] of the smooth modes")->capture_default_str();
+  sub->add_option("--gamma", options->gamma, "Smoothness g in [0, 1] of the smooth modes")
+      ->check(number_in(0, 1))
+      ->capture_default_str();
   sub->add_option("--degree", options->degree, "Spline degree j of the spline modes")->check(CLI::Range(1, 15))->capture_default_str();
   sub->add_option("-o,--output", options->out, "OUT: .obj (v/l), .ply (vertex+edge), .json, .svg (preview), .dxf")->required();
   options->projection.add_to(*sub);

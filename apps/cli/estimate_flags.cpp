@@ -2,6 +2,10 @@
 
 #include <cloudcurves/core/error.h>
 
+#include <algorithm>
+
+#include "number_checks.h"
+
 namespace cloudcurves::cli {
 
 void EstimateFlags::add_to(CLI::App& sub, const std::string& smooth_sigma_flag) {
@@ -9,7 +13,7 @@ void EstimateFlags::add_to(CLI::App& sub, const std::string& smooth_sigma_flag) 
       ->check(CLI::Range(3, 1000))
       ->capture_default_str();
   sub.add_option("--angle", estimate.select_angle_deg, "Angle criterion in degrees, 0 keeps all M (SPEC B.2)")
-      ->check(CLI::Range(0.0, 179.0))
+      ->check(number_in(0, 179))
       ->capture_default_str();
   smooth_iterations_ = sub.add_option("--smooth-iterations", estimate.smoothing.iterations,
                                       "Smoothing iterations, 0: none (SPEC B.3); absent: from the scan's noise (0 on "
@@ -18,10 +22,15 @@ void EstimateFlags::add_to(CLI::App& sub, const std::string& smooth_sigma_flag) 
   sub.add_option("--smoothing", smoothing, "gaussian, or taubin (lambda then mu per iteration: no shrinking)")
       ->check(CLI::IsMember({"gaussian", "taubin"}))
       ->capture_default_str();
-  sub.add_option("--lambda", estimate.smoothing.lambda, "Smoothing step, 0 < lambda < 1")->capture_default_str();
-  sub.add_option("--mu", estimate.smoothing.mu, "Taubin's inflating step, mu < -lambda")->capture_default_str();
+  sub.add_option("--lambda", estimate.smoothing.lambda, "Smoothing step, 0 < lambda < 1")
+      ->check(finite_number())
+      ->capture_default_str();
+  sub.add_option("--mu", estimate.smoothing.mu, "Taubin's inflating step, mu < -lambda")
+      ->check(finite_number())
+      ->capture_default_str();
   sub.add_option(smooth_sigma_flag, estimate.smoothing.sigma_ratio,
                  "Gaussian weight width as a fraction of s_p (each point's farthest kept neighbour)")
+      ->check(finite_number())
       ->capture_default_str();
   sub.add_option("--orient", orient,
                  "visibility: propagate within regions, vote each in or out by rays; outward: propagate, then out of "
@@ -30,7 +39,8 @@ void EstimateFlags::add_to(CLI::App& sub, const std::string& smooth_sigma_flag) 
       ->check(CLI::IsMember({"visibility", "outward", "viewpoint", "input"}))
       ->capture_default_str();
   sub.add_option("--viewpoint", viewpoint, "X Y Z of the scanner (cloud coordinates) for --orient viewpoint")
-      ->expected(3);
+      ->expected(3)
+      ->check(finite_number());
   sub.add_option("--fit-normals", fit_normals,
                  "Normals for the fit: quadric (PCA refined by a local quadric) or pca (SPEC B.1 as written)")
       ->check(CLI::IsMember({"quadric", "pca"}))
@@ -55,7 +65,22 @@ CurvatureOptions EstimateFlags::resolve(const char* command) const {
   return options;
 }
 
+namespace {
+// The neighbour lists take about 4 bytes per neighbour per point, and the fits' time grows the
+// same way (200k points: 30 neighbours 3 s and 64 MB, 1000 neighbours 300 s and 820 MB). Beyond
+// this many entries a larger --neighbours than the default is refused; the default never is.
+constexpr double kMaxNeighbourEntries = 1 << 28;
+const int kDefaultNeighbours = CurvatureOptions{}.neighbours;
+}  // namespace
+
 void EstimateFlags::apply_cloud(CurvatureOptions& options, const Cloud& cloud, const std::string& path) const {
+  const double entries = static_cast<double>(options.neighbours) * static_cast<double>(cloud.size());
+  if (options.neighbours > kDefaultNeighbours && entries > kMaxNeighbourEntries) {
+    const int most = std::max(kDefaultNeighbours, static_cast<int>(kMaxNeighbourEntries / static_cast<double>(cloud.size())));
+    throw Error(path + ": --neighbours " + std::to_string(options.neighbours) + " for " + std::to_string(cloud.size()) +
+                " points needs about " + std::to_string(static_cast<long long>(entries * 4 / 1e9 + 0.5)) +
+                " GB of neighbour lists; at most " + std::to_string(most) + " for this cloud");
+  }
   if (options.orientation.method == OrientationMethod::input_normals && !cloud.has_normals())
     throw Error(path + ": --orient input needs normals in the input (PLY nx ny nz; XYZ family: --normals)");
   if (options.orientation.method == OrientationMethod::viewpoint)

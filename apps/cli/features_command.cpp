@@ -1,6 +1,7 @@
 // `cloudcurves features CLOUD -o OUTDIR`: feature lines for illustration (SPEC B.1-B.8): the
 // per-point estimates, ridge and valley lines, their modification and smoothing; writes
-// ridges.obj, valleys.obj, lines.json, illustration.svg and, with --dxf, lines.dxf.
+// ridges.obj, valleys.obj, lines.json, illustration.svg and, with --dxf, lines.dxf. The folder
+// is replaced as a whole (AtomicFolder): a failed run leaves the old one as it was.
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/estimate/curvature.h>
 #include <cloudcurves/export/feature_export.h>
@@ -14,6 +15,9 @@
 
 #include "cli_common.h"
 #include "estimate_flags.h"
+#include "io/atomic_folder.h"
+#include "number_checks.h"
+#include "overwrite_guard.h"
 
 namespace cloudcurves::cli {
 
@@ -38,6 +42,18 @@ struct FeaturesCommandOptions {
   InputOptions input;
 };
 
+// Every file the command may write into its folder.
+const std::vector<std::string> kOutputNames = {"ridges.obj", "valleys.obj", "lines.json", "lines.dxf",
+                                                "illustration.svg"};
+
+// A page larger than this is a scale typed wrong (draw_illustration refuses it too).
+constexpr double kMaxDrawingMm = 1e9;
+// The library's bounds on lengths in spacings, checked here to name the flag: at these the time
+// is about 10 times the default's (200k points: --slice 100 33 s, --ring 6 50 30 s, against 3 s),
+// beyond them it would grow with their square (docs/reliability.md).
+constexpr double kMaxSliceSpacings = 100;
+constexpr double kMaxRingSpacings = 50;
+
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -58,6 +74,10 @@ std::vector<std::string> split_views(const std::string& text) {
 }
 
 int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
+  if (!(o.ring[1] > o.ring[0]) || o.ring[1] > kMaxRingSpacings)
+    throw Error("features: --ring " + compact(o.ring[0]) + " " + compact(o.ring[1]) +
+                ": OUTER must exceed INNER and be at most " + compact(kMaxRingSpacings) +
+                " spacings (the time grows with the ring's area)");
   FeatureLineOptions lines = o.lines;
   lines.junctions = o.junctions == "split" ? JunctionRule::split : JunctionRule::continue_;
   lines.close_open_ends = !o.no_close;
@@ -72,26 +92,35 @@ int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
   drawing.unit = o.unit;
   drawing.scale = o.scale > 0 ? o.scale : 1;  // automatic: set once the cloud is loaded
   CurvatureOptions estimate = o.estimate.resolve("features");
-  if (std::filesystem::exists(o.out) && !std::filesystem::is_directory(o.out))
-    throw Error(o.out + ": exists and is not a folder");
+  std::vector<std::string> outputs;
+  for (const auto& name : kOutputNames) outputs.push_back((std::filesystem::path(o.out) / name).string());
+  refuse_overwriting_inputs("features", {o.cloud}, outputs);
+  io_detail::AtomicFolder folder(o.out, kOutputNames);  // refuses a folder holding other files
 
   const auto start = std::chrono::steady_clock::now();
   ProgressBar bar(global.progress());
   LoadedCloud loaded = load(o.cloud, o.input, global, bar);
   Cloud& cloud = loaded.cloud;
   o.estimate.apply_cloud(estimate, cloud, o.cloud);
+  const double length = bounding_box(cloud).extent().maxCoeff();
+  if (!o.no_svg && o.scale > 0 && !(length * o.scale <= kMaxDrawingMm))
+    throw Error("features: --scale " + compact(o.scale) + " draws " + o.cloud + " (" + compact(length) + " " + o.unit +
+                " long) " + compact(length * o.scale) + " mm long; a drawing is at most " + compact(kMaxDrawingMm) + " mm");
   auto t0 = std::chrono::steady_clock::now();
   const KdTree tree = index_cloud(cloud);
   FeatureCleaning cleaning;
   cleaning.remove_outliers = !o.keep_outliers;
-  FeaturePipeline pipeline(cloud, tree, cleaning);
+  std::unique_ptr<FeaturePipeline> pipeline_owner;
+  naming_file(o.cloud, [&] { pipeline_owner = std::make_unique<FeaturePipeline>(cloud, tree, cleaning); });
+  FeaturePipeline& pipeline = *pipeline_owner;
   const double spacing = pipeline.spacing();
   const double index_seconds = seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
-  pipeline.field(estimate, bar.callback());
+  naming_file(o.cloud, [&] { pipeline.field(estimate, bar.callback()); });
   const double curvature_seconds = seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
-  const FeatureLines result = pipeline.extract(estimate, lines, bar.callback());
+  FeatureLines result;
+  naming_file(o.cloud, [&] { result = pipeline.extract(estimate, lines, bar.callback()); });
   const double lines_seconds = seconds_since(t0);
   bar.clear();
   if (pipeline.outliers() > 0)
@@ -119,13 +148,15 @@ int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
   out.dxf = o.dxf;
   out.parameters_json = parameters.dump();
   t0 = std::chrono::steady_clock::now();
-  write_feature_lines(o.out, cloud, result, out);
+  write_feature_lines(folder.staging(), cloud, result, out);
   if (!o.no_svg) {
     drawing.spacing = spacing;
-    if (!(o.scale > 0)) drawing.scale = automatic_scale(bounding_box(cloud).extent().maxCoeff(), drawing.unit);
+    if (!(o.scale > 0)) drawing.scale = automatic_scale(length, drawing.unit);
     if (drawing.style == IllustrationStyle::analysis) cloud.normals = pipeline.normals_per_point();  // shading
-    write_illustration((std::filesystem::path(o.out) / "illustration.svg").string(), cloud, result.lines, drawing);
+    write_illustration((std::filesystem::path(folder.staging()) / "illustration.svg").string(), cloud, result.lines,
+                       drawing);
   }
+  folder.commit();
   const double write_seconds = seconds_since(t0);
   if (result.report.estimated_points == 0)
     warn(global, o.cloud + ": no point has a curvature estimate (are the points on a line, or too few?): no lines");
@@ -160,10 +191,10 @@ Command add_features_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--sigma", o->lines.sigma,
                   "Threshold (1/unit) on the strength of ridge and valley points (SPEC B.5); 0 or absent: "
                   "automatic, max(bend / spacing, 4.5 x 1.4826 x MAD of the smaller principal curvature)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   sub->add_option("--bend", o->lines.automatic.bend,
                   "Automatic sigma's floor: the least turn of the normal per spacing (radians) of a feature point")
-      ->check(CLI::Range(0.0, 10.0))
+      ->check(number_in(0, 10))
       ->capture_default_str();
   sub->add_option("--strength", o->strength,
                   "prominence: curvature above its surroundings (curved faces give no lines); curvature: kappa "
@@ -174,6 +205,7 @@ Command add_features_command(CLI::App& app, const GlobalOptions& global) {
                   "With --strength prominence: the surroundings a point is compared with, the ring between "
                   "INNER and OUTER spacings")
       ->expected(2)
+      ->check(non_negative_number())
       ->capture_default_str();
   sub->add_option("--axes", o->lines.axes,
                   "local: grow along each point's own line direction (any pose); or slicing axes, letters of xyz "
@@ -182,17 +214,17 @@ Command add_features_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_flag("--keep-outliers", o->keep_outliers,
                 "Keep stray points (isolated, or hovering off the surface) instead of leaving them out");
   sub->add_option("--slice", o->lines.slice_spacings, "Slab thickness d in point spacings (median nearest-neighbour distance; SPEC B.6)")
-      ->check(CLI::PositiveNumber)
+      ->check(number_in(0, kMaxSliceSpacings, /*open_min=*/true))
       ->capture_default_str();
   sub->add_option("--min-line", o->lines.min_line_spacings, "Remove lines shorter than this (spacings)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(non_negative_number())
       ->capture_default_str();
   sub->add_option("--min-branch", o->lines.min_branch_spacings,
                   "Remove branches from a free end to a junction shorter than this (spacings)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(non_negative_number())
       ->capture_default_str();
   sub->add_option("--sharp", o->lines.sharp, "K(l) above which a line is sharp and drawn thick (1/unit); 0: 3 x sigma")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   sub->add_flag("--no-close", o->no_close, "Leave open line ends open (skip SPEC B.7.1)");
   sub->add_option("--junctions", o->junctions,
                   "continue: lines that continue each other through a junction stay one smooth line (the scar "
@@ -210,7 +242,7 @@ Command add_features_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--scale", o->scale,
                   "Drawing millimetres per cloud unit; 0 or absent: 1 for an object 20-400 mm long in mm, else the "
                   "1-2-5 scale that prints it 100-250 mm long")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   o->estimate.add_to(*sub, "--smooth-sigma");
   o->input.add_to(*sub);
   return {sub, [o, &global] { return run_features(*o, global); }};

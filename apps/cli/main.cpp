@@ -2,6 +2,7 @@
 // 2 bad input or usage, 1 internal error.
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/core/parallel.h>
+#include <cloudcurves/core/printable.h>
 
 #include <cstdio>
 #include <exception>
@@ -15,7 +16,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1, 1);
   app.fallthrough();  // global options may follow the command name
   GlobalOptions global;
-  app.add_option("--threads", global.threads, "Worker threads (0: one per core)")->check(CLI::NonNegativeNumber);
+  app.add_option("--threads", global.threads, "Worker threads (0: one per core)")->check(CLI::Range(0, 4096));
   app.add_flag("-q,--quiet", global.quiet, "No progress bar and no warnings on stderr");
 
   const std::vector<Command> commands = {add_info_command(app, global), add_convert_command(app, global),
@@ -35,13 +36,13 @@ int main(int argc, char** argv) {
       if (command.app->parsed()) return command.run();
     return 2;
   } catch (const cloudcurves::Error& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
+    std::fprintf(stderr, "error: %s\n", cloudcurves::printable(e.what()).c_str());  // no escape sequences from files
     return 2;
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "error: out of memory\n");
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "internal error: %s\n", e.what());
+    std::fprintf(stderr, "internal error: %s\n", cloudcurves::printable(e.what()).c_str());
     return 1;
   }
 }

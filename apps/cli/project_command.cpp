@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "cli_common.h"
+#include "overwrite_guard.h"
 #include "requests.h"
 #include "projection_flags.h"
 
@@ -28,16 +29,20 @@ std::vector<Ray> read_rays(const std::string& path) {
 
 int run_project(const ProjectCommandOptions& o, const GlobalOptions& global) {
   require_extension(o.out, ".json");
+  refuse_overwriting_inputs("project", {o.cloud, o.rays}, {o.out});
   const std::vector<Ray> world_rays = read_rays(o.rays);  // refuse a bad request before loading
   ProgressBar bar(global.progress());
   LoadedCloud loaded = load(o.cloud, o.input, global, bar);
   Cloud& cloud = loaded.cloud;
-  const KdTree tree = index_cloud(cloud);
-  const ProjectionContext context(cloud, tree);
+  std::vector<ProjectionResult> results;
   std::vector<Ray> rays;
   rays.reserve(world_rays.size());
   for (const Ray& r : world_rays) rays.push_back(world_to_local(r, cloud.origin));
-  const std::vector<ProjectionResult> results = project_points(context, rays, o.projection.options());
+  naming_file(o.cloud, [&] {
+    const KdTree tree = index_cloud(cloud);
+    const ProjectionContext context(cloud, tree);
+    results = project_points(context, rays, o.projection.options());
+  });
 
   nlohmann::json points = nlohmann::json::array();
   for (const ProjectionResult& r : results) points.push_back(app::projection_json(r, cloud.origin));

@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "io/atomic_file.h"
+#include "number_checks.h"
 
 namespace cloudcurves::cli {
 
@@ -15,10 +16,10 @@ void ProjectionFlags::add_to(CLI::App& app) {
       ->check(CLI::IsMember({"paper", "robust"}))
       ->capture_default_str();
   app.add_option("--eps", eps, "Stop when a step is shorter than this (cloud units)")
-      ->check(CLI::PositiveNumber)
+      ->check(positive_number())
       ->capture_default_str();
   app.add_option("--h", h, "paper: length scale of the weights (cloud units; 1 reproduces the paper in mm)")
-      ->check(CLI::PositiveNumber)
+      ->check(positive_number())
       ->capture_default_str();
   app.add_option("--max-iterations", max_iterations, "Iteration cap per projection")
       ->check(CLI::Range(1, 100000))

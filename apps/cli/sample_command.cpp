@@ -13,6 +13,8 @@
 #include <map>
 
 #include "cli_common.h"
+#include "number_checks.h"
+#include "overwrite_guard.h"
 
 namespace cloudcurves::cli {
 
@@ -69,11 +71,12 @@ int run_sample(const SampleCommandOptions& o, const GlobalOptions& global) {
   if (o.shape != "mesh" && !o.mesh.empty()) throw Error("sample " + o.shape + ": --mesh is only for SHAPE mesh");
   if (o.shape != "stone" && !o.family.empty()) throw Error("sample " + o.shape + ": --family is only for SHAPE stone");
   if (o.shape != "stone" && !o.ridges.empty()) throw Error("sample " + o.shape + ": --ridges is only for SHAPE stone");
+  refuse_overwriting_inputs("sample", {o.mesh}, {o.out, o.ridges});
   std::size_t ridges = 0;
   const Cloud cloud = make_sample(o, ridges);
   WriteOptions w;
   w.ascii = o.ascii;
-  write_cloud(o.out, cloud, w);
+  warn_all(global, write_cloud(o.out, cloud, w).warnings);
   const std::string what = o.shape == "stone" ? "stone " + (o.family.empty() ? std::string("handaxe") : o.family) : o.shape;
   if (!global.quiet) std::fprintf(stderr, "wrote %zu points (%s) to %s\n", cloud.size(), what.c_str(), o.out.c_str());
   if (!global.quiet && !o.ridges.empty())
@@ -94,9 +97,9 @@ Command add_sample_command(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::IsMember({"patch", "last", "stone", "mesh"}));
   sub->add_option("-o,--output", options->out, "Output cloud (any supported extension)")->required();
   sub->add_option("-n,--points", options->points, "Number of points")->check(CLI::Range(std::size_t{1}, std::size_t{100000000}))->capture_default_str();
-  sub->add_option("--seed", options->seed, "Random seed")->capture_default_str();
+  sub->add_option("--seed", options->seed, "Random seed, 0 to 2^64-1")->check(unsigned_integer())->capture_default_str();
   sub->add_option("--noise", options->noise, "Move each point along the normal by noise * d (mm), d as --noise-model says")
-      ->check(CLI::NonNegativeNumber)
+      ->check(non_negative_number())
       ->capture_default_str();
   sub->add_option("--noise-model", options->noise_model,
                   "uniform: noise * U[-1, 1]; gaussian: noise * N(0, 1), --noise is the standard deviation")

@@ -23,7 +23,9 @@ nlohmann::json parse(std::string_view text, const std::string& source) {
 
 JsonInput::JsonInput(const std::string& path) : path_(path) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw Error(path + ": no such file");
+  if (std::filesystem::is_directory(path, ec)) throw Error(path + ": is a folder, not a file");
+  if (!std::filesystem::exists(path, ec)) throw Error(path + ": no such file");
+  if (!std::filesystem::is_regular_file(path, ec)) throw Error(path + ": not a regular file");
   if (std::filesystem::file_size(path, ec) > kMaxJsonBytes) throw Error(path + ": larger than 256 MB; not a request file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open for reading");
