@@ -84,7 +84,8 @@ TEST(CloudOrigin, AFarPointFloatCannotHoldIsKeptExactlyWithOneWarning) {
   EXPECT_EQ(r.cloud.world(0), truth[0]);
   EXPECT_GT((r.cloud.origin + r.cloud.points[0].cast<double>() - truth[0]).norm(), 1e-3);  // float32 alone
   ASSERT_EQ(r.report.warnings.size(), 1u);
-  EXPECT_NE(r.report.warnings[0].find("geo.xyz: float32 holds 1 point(s)"), std::string::npos) << r.report.warnings[0];
+  EXPECT_NE(r.report.warnings[0].find("geo.xyz: 1 point(s) lie far from the others"), std::string::npos)
+      << r.report.warnings[0];
 }
 
 TEST(CloudOrigin, AMinorityOfFarPointsFirstCannotMoveTheOrigin) {
@@ -102,6 +103,15 @@ TEST(CloudOrigin, PlainTextKeepsNoExactPoints) {
   const ReadResult r = read_text_as("1.1 2.2 3.3\n0.3 -7.25 1e-3\n123.456 0.001 42\n", CloudFormat::xyz, "plain.xyz");
   EXPECT_TRUE(r.cloud.exact.empty());
   EXPECT_TRUE(r.report.warnings.empty());
+}
+
+TEST(CloudOrigin, DigitsFinerThanFloatAreKeptWithoutAWarning) {
+  // More digits than float32 has, at the cloud's own scale: kept exactly for writing, but no
+  // warning, as no point is far off (float32 is as good here as it gets).
+  const ReadResult r = read_text_as("123.456789012 0.5 1\n-17.000000001 2 3\n4 5 6\n", CloudFormat::xyz, "fine.xyz");
+  EXPECT_EQ(r.cloud.exact.size(), 2u);
+  EXPECT_EQ(r.cloud.world(0).x(), 123.456789012);
+  EXPECT_TRUE(r.report.warnings.empty()) << r.report.warnings[0];
 }
 
 TEST(CloudOrigin, DigitsBeyondFloatAreKeptAndWrittenBackInEveryFormat) {

@@ -3,7 +3,9 @@
 #include <cloudcurves/core/error.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <cstdint>
 #include <cstdio>
 
@@ -43,30 +45,45 @@ void advise_huge_pages(std::vector<T>& v) {
 
 // 10^k for k in [-kPowRange, kPowRange]; exact for |k| <= 22.
 constexpr int kPowRange = 330;
-const double* powers_of_ten() {
-  static const std::vector<double> table = [] {
-    std::vector<double> t(2 * kPowRange + 1);
-    for (int k = -kPowRange; k <= kPowRange; ++k) t[k + kPowRange] = std::pow(10.0, k);
-    return t;
-  }();
-  return table.data() + kPowRange;
+const std::array<double, 2 * kPowRange + 1> kPowersOfTen = [] {
+  std::array<double, 2 * kPowRange + 1> t{};
+  for (int k = -kPowRange; k <= kPowRange; ++k) t[k + kPowRange] = std::pow(10.0, k);
+  return t;
+}();
+inline double pow10(int k) { return kPowersOfTen[k + kPowRange]; }
+
+// m rounded to the nearest integer, without a libm call (this runs for most text coordinates):
+// adding 1.5 * 2^52 leaves no fraction bits. Values beyond 2^51 are integers already.
+inline double round_to_integer(double m) {
+  if (!(std::abs(m) < 0x1p51)) return m;
+  return (m + 0x1.8p52) - 0x1.8p52;  // IEEE arithmetic: the compiler may not fold this to m
 }
 
-// Whether every value of `x` is a whole multiple of the smallest power of ten >= `width`, up to
-// the rounding of decimal text to binary: decimals with no digit finer than that power.
-bool decimal_multiples(const double* x, int count, double width) {
-  const double* pow10 = powers_of_ten();
-  int exponent2 = 0;
-  std::frexp(width, &exponent2);  // width < 2^exponent2
-  int j = static_cast<int>(std::floor(exponent2 * 0.30102999566398120)) - 1;
-  j = std::clamp(j, -kPowRange, kPowRange);
-  while (j < kPowRange && pow10[j] < width) ++j;
-  while (j > -kPowRange && pow10[j - 1] >= width) --j;
-  for (int a = 0; a < count; ++a) {
-    const double m = j < 0 ? x[a] * pow10[-j] : x[a] / pow10[j];
-    if (!(std::abs(m - std::nearbyint(m)) <= std::abs(m) * 0x1p-50)) return false;
+// For each binary exponent k, the smallest j with 10^j >= 2^k: a width in [2^k, 2^(k+1)) then
+// needs 10^j or 10^(j+1).
+constexpr int kMinExponent2 = -1074, kMaxExponent2 = 1023;
+const std::array<std::int16_t, kMaxExponent2 - kMinExponent2 + 1> kDecimalOfBinary = [] {
+  std::array<std::int16_t, kMaxExponent2 - kMinExponent2 + 1> t{};
+  for (int k = kMinExponent2; k <= kMaxExponent2; ++k) {
+    int j = static_cast<int>(std::ceil(k * 0.30102999566398120)) - 1;
+    while (pow10(std::max(j, -kPowRange)) < std::ldexp(1.0, k)) ++j;
+    t[k - kMinExponent2] = static_cast<std::int16_t>(std::clamp(j, -kPowRange, kPowRange));
   }
-  return true;
+  return t;
+}();
+
+// Whether `x` is a whole multiple of the smallest power of ten >= `width` (> 0, finite), up to
+// the rounding of decimal text to binary: a decimal with no digit finer than that power.
+inline bool decimal_multiple(double x, double width) {
+  int exponent2 = 0;
+  std::uint64_t bits;
+  std::memcpy(&bits, &width, sizeof bits);
+  const int biased = static_cast<int>((bits >> 52) & 0x7ff);
+  exponent2 = biased == 0 ? kMinExponent2 : biased - 1023;  // floor(log2(width)); subnormals: the least
+  int j = kDecimalOfBinary[exponent2 - kMinExponent2];
+  if (j < kPowRange && pow10(j) < width) ++j;
+  const double m = j <= 0 ? x * pow10(-j) : x / pow10(j);
+  return std::abs(m - round_to_integer(m)) <= std::abs(m) * 0x1p-50;
 }
 
 std::uint8_t to_byte(double v) {
@@ -138,7 +155,13 @@ void CloudBuilder::reserve(std::size_t points) {
 bool CloudBuilder::holds(double x, float local, int a) const {
   const double error = std::abs(x - (cloud_.origin[a] + static_cast<double>(local)));
   if (error == 0) return true;
-  return written_ == Written::text && decimal_multiples(&x, 1, 2 * error);
+  return written_ == Written::text && decimal_multiple(x, 2 * error);
+}
+
+void CloudBuilder::check_held(const Vec3d& world, const Vec3f& local, std::size_t index) {
+  if (holds(world.x(), local.x(), 0) && holds(world.y(), local.y(), 1) && holds(world.z(), local.z(), 2)) return;
+  worst_float_error_ = std::max(worst_float_error_, (world - cloud_.origin - local.cast<double>()).cwiseAbs().maxCoeff());
+  cloud_.exact.push_back({static_cast<std::uint32_t>(index), world});
 }
 
 void CloudBuilder::add(const double* v, const char* where_kind, std::size_t where) {
@@ -171,6 +194,11 @@ void CloudBuilder::choose_origin() {
       for (std::size_t r = 0; r < n; ++r) values[r] = held_[r * stride + axis_column[a]];
       std::nth_element(values.begin(), values.begin() + (n - 1) / 2, values.end());
       median[a] = values[(n - 1) / 2];
+      // The spread of the middle 80%: the cloud's size, for telling far points from fine digits.
+      std::nth_element(values.begin(), values.begin() + n / 10, values.end());
+      const double low = values[n / 10];
+      std::nth_element(values.begin(), values.begin() + (n - 1 - n / 10), values.end());
+      spread_ = std::max(spread_, values[n - 1 - n / 10] - low);
     }
     if (median.cwiseAbs().maxCoeff() > kShiftThreshold)
       cloud_.origin = (median / kShiftStep).array().round().matrix() * kShiftStep;
@@ -196,11 +224,7 @@ void CloudBuilder::store(const double* v, const char* where_kind, std::size_t wh
   }
   if (cloud_.points.size() >= std::numeric_limits<std::uint32_t>::max())
     throw Error(source_ + ": more than 4294967295 points are not supported");
-  if (!holds(x, local.x(), 0) || !holds(y, local.y(), 1) || !holds(z, local.z(), 2)) {
-    const Vec3d world(x, y, z);
-    worst_float_error_ = std::max(worst_float_error_, (world - cloud_.origin - local.cast<double>()).cwiseAbs().maxCoeff());
-    cloud_.exact.push_back({static_cast<std::uint32_t>(cloud_.points.size()), world});
-  }
+  if (!(written_ == Written::float32 && cloud_.origin.isZero())) check_held(Vec3d(x, y, z), local, cloud_.points.size());
   cloud_.points.push_back(local);
   if (inormal_[0] >= 0) {
     Vec3f n(static_cast<float>(v[inormal_[0]]), static_cast<float>(v[inormal_[1]]),
@@ -247,7 +271,7 @@ void CloudBuilder::add_many(const double* v, std::size_t records, const char* wh
   Vec3f* const normal = normals ? cloud_.normals.data() : nullptr;
   Rgb8* const colour = colours ? cloud_.colours.data() : nullptr;
   const std::size_t nfields = field_columns_.size();
-  const bool text = written_ == Written::text;
+  const bool always_held = written_ == Written::float32 && o.isZero();  // float -> double -> float
   std::size_t k = base;
   for (; r < records; ++r) {
     const double* row = v + r * stride;
@@ -263,18 +287,11 @@ void CloudBuilder::add_many(const double* v, std::size_t records, const char* wh
       continue;
     }
     points[k] = local;
-    // The error float32 makes, against the file's own precision (see holds()).
-    const double error[3] = {std::abs(x - (o.x() + static_cast<double>(local.x()))),
-                             std::abs(y - (o.y() + static_cast<double>(local.y()))),
-                             std::abs(z - (o.z() + static_cast<double>(local.z())))};
-    const double worst = std::max({error[0], error[1], error[2]});
-    const double xyz[3] = {x, y, z};
-    // One test against the largest error first: it passes for all but a few text points.
-    const bool held = worst == 0 || (text && (decimal_multiples(xyz, 3, 2 * worst) ||
-                                              (holds(x, local.x(), 0) && holds(y, local.y(), 1) && holds(z, local.z(), 2))));
-    if (!held) {
-      worst_float_error_ = std::max(worst_float_error_, worst);
-      cloud_.exact.push_back({static_cast<std::uint32_t>(k), Vec3d(x, y, z)});
+    // Exactly held (binary floats, whole numbers): done. Otherwise, as precisely as the file?
+    if (!always_held) {
+      const bool exact = (o.x() + static_cast<double>(local.x()) == x) & (o.y() + static_cast<double>(local.y()) == y) &
+                         (o.z() + static_cast<double>(local.z()) == z);
+      if (__builtin_expect(!exact, 0)) check_held(Vec3d(x, y, z), local, k);
     }
     if (normal) {
       Vec3f n(static_cast<float>(row[in0]), static_cast<float>(row[in1]), static_cast<float>(row[in2]));
@@ -295,13 +312,17 @@ Cloud CloudBuilder::finish(ReadReport& report) {
   if (dropped_ > 0)
     report.warnings.push_back(source_ + ": dropped " + std::to_string(dropped_) +
                               " point(s) with NaN/Inf coordinates");
-  if (!cloud_.exact.empty()) {
-    char error[32];
-    std::snprintf(error, sizeof error, "%.3g", worst_float_error_);
-    report.warnings.push_back(source_ + ": float32 holds " + std::to_string(cloud_.exact.size()) +
-                              " point(s) less precisely than the file wrote them (off by up to " + error +
-                              ": they lie far from the origin, or the file has finer digits); computations use "
-                              "those float32 positions, written files the coordinates as read");
+  // Exact points are kept silently when float32 misses only digits finer than its own steps at
+  // the cloud's size (a text file with more digits than float32 has); a warning when it misses
+  // far more, which means points far from the others (float32 steps there are coarse).
+  if (!cloud_.exact.empty() && worst_float_error_ > spread_ * 0x1p-20) {
+    char detail[160];
+    std::snprintf(detail, sizeof detail,
+                  " point(s) lie far from the others (most are within %.3g of each other): float32 holds them "
+                  "to within %.3g only",
+                  spread_, worst_float_error_);
+    report.warnings.push_back(source_ + ": " + std::to_string(cloud_.exact.size()) + detail +
+                              "; computations use those positions, written files the coordinates as read");
   }
   if (!cloud_.normals.empty()) {
     bool any = false;

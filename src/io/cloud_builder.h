@@ -21,8 +21,9 @@ struct Column {
 
 // How the file wrote its coordinates, which says how precise they are: text is as precise as its
 // last digit (a float32 position within half of it holds the value as well as the file did);
-// binary values are exact, so any difference counts.
-enum class Written { text, binary };
+// binary values are exact, so any difference counts; float32 ones (x, y and z all float32) need
+// no check while the origin is zero.
+enum class Written { text, binary, float32 };
 
 class CloudBuilder {
  public:
@@ -54,6 +55,8 @@ class CloudBuilder {
   // Whether the float32 local position `local` holds world coordinate `x` (axis a) as precisely
   // as the file wrote it.
   bool holds(double x, float local, int a) const;
+  // Adds the point stored at `index` to Cloud::exact unless float32 holds it (holds()).
+  void check_held(const Vec3d& world, const Vec3f& local, std::size_t index);
 
   std::vector<Column> columns_;
   std::string source_;
@@ -71,6 +74,7 @@ class CloudBuilder {
   const char* held_kind_ = "line";
   std::size_t dropped_ = 0;
   double worst_float_error_ = 0;  // over the points kept in Cloud::exact
+  double spread_ = 0;             // of the held-back points: the cloud's size
   Cloud cloud_;
 };
 

@@ -100,7 +100,11 @@ class PcdReader {
     plan();
     ReadResult result;
     result.report.encoding = pcd_data_name(h_.data);
-    CloudBuilder builder(columns_, name_, options_, h_.data == PcdData::ascii ? Written::text : Written::binary);
+    bool float32 = true;
+    for (const PcdField& f : h_.fields)
+      if (f.name == "x" || f.name == "y" || f.name == "z") float32 = float32 && f.type == 'F' && f.size == 4;
+    const Written written = h_.data == PcdData::ascii ? Written::text : float32 ? Written::float32 : Written::binary;
+    CloudBuilder builder(columns_, name_, options_, written);
     builder_ = &builder;
     std::uint64_t expect = h_.points;
     if (left_) {

@@ -467,8 +467,13 @@ ReadResult read_ply(std::istream& in, const std::string& name, const ReadOptions
   }
 
   const std::optional<std::uint64_t> left = bytes_left(in);
-  CloudBuilder builder(std::move(columns), name, options,
-                       header.encoding == PlyEncoding::ascii ? Written::text : Written::binary);
+  bool float32 = true;
+  for (const PlyProperty& p : v.properties)
+    if (!p.is_list && (p.name == "x" || p.name == "y" || p.name == "z")) float32 = float32 && p.type == PlyType::float32;
+  const Written written = header.encoding == PlyEncoding::ascii ? Written::text
+                          : float32                             ? Written::float32
+                                                                : Written::binary;
+  CloudBuilder builder(std::move(columns), name, options, written);
   std::uint64_t expect = v.count;
   if (header.encoding == PlyEncoding::ascii) {
     // Each value takes a character and a separator at least.
