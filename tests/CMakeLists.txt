@@ -47,6 +47,14 @@ add_test(NAME External.IllustrationInRsvg
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/external/illustration_in_rsvg.sh $<TARGET_FILE:stone_illustration> ${PROJECT_SOURCE_DIR})
 set_tests_properties(External.IllustrationInRsvg PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
+# Every point format read both ways with Open3D where python3-open3d is installed, else skipped
+# with the reason; scripts/interop.sh adds CloudCompare and PCL.
+if(TARGET cloudcurves_cli)
+  add_test(NAME External.FormatsInOpen3D
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/external/formats_in_other_tools.sh $<TARGET_FILE:cloudcurves_cli> ${PROJECT_SOURCE_DIR} open3d)
+  set_tests_properties(External.FormatsInOpen3D PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()
+
 if(TARGET cloudcurves_cli)
   add_test(NAME External.FeaturesInOtherTools
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/external/features_in_other_tools.sh $<TARGET_FILE:cloudcurves_cli> ${PROJECT_SOURCE_DIR})

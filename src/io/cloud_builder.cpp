@@ -325,11 +325,14 @@ Cloud CloudBuilder::finish(ReadReport& report) {
                               "; computations use those positions, written files the coordinates as read");
   }
   if (!cloud_.normals.empty()) {
+    // A normal already unit to the digits files print (PCL and Open3D write 6 to 8) is kept as
+    // written, so that it reads back exactly; others are normalised.
+    constexpr float kUnitTolerance = 1e-5f;
     bool any = false;
     for (auto& n : cloud_.normals) {
       const float len = n.norm();
       if (len > 0) {
-        n /= len;
+        if (std::abs(len - 1) > kUnitTolerance) n /= len;
         any = true;
       }
     }

@@ -44,7 +44,8 @@ class CloudBuilder {
   std::size_t points() const { return cloud_.points.size(); }
   std::size_t dropped() const { return dropped_; }
 
-  // Moves the cloud out; normals that are all zero are dropped, others are normalised.
+  // Moves the cloud out; normals that are all zero are dropped, others are normalised unless they
+  // are unit within 1e-5 already.
   Cloud finish(ReadReport& report);
 
  private:
