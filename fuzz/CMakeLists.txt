@@ -9,3 +9,10 @@ foreach(source ${CLOUDCURVES_FUZZ_SOURCES})
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(${name} PRIVATE cloudcurves)
 endforeach()
+# The request-file parser is an app library, not part of cloudcurves: its sources are compiled
+# into the fuzzer, so that they get the fuzzer's coverage instrumentation.
+find_package(nlohmann_json 3 REQUIRED)
+target_sources(json_input_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/apps/common/json_input.cpp
+                                       ${PROJECT_SOURCE_DIR}/apps/common/requests.cpp)
+target_include_directories(json_input_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/apps/common)
+target_link_libraries(json_input_fuzz PRIVATE nlohmann_json::nlohmann_json)

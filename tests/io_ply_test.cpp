@@ -4,6 +4,8 @@
 #include <cloudcurves/io/cloud_io.h>
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "support/temp_dir.h"
 
 #include <sys/resource.h>
@@ -309,6 +311,21 @@ TEST(PlyReader, BinaryNonFiniteDroppedOrRefused) {
   strict.strict = true;
   const std::size_t second = header("binary_little_endian", kXyzFloat).size() + 12;
   EXPECT_HAS(error_of(data, strict), "mem.ply: byte " + std::to_string(second));
+}
+
+TEST(PlyReader, UnitNormalsAreKeptAsWritten) {
+  // CloudCompare's quantised normals are unit to 1e-7, not to the last bit: normalising them again
+  // changed their bits, so a file did not read back as written. Longer ones are still normalised.
+  const float n[3] = {0.999998987f, 0.000977516f, 0.000977516f};
+  char row[160];
+  std::snprintf(row, sizeof row, "1 2 3 %.9g %.9g %.9g\n4 5 6 0 0 2\n", n[0], n[1], n[2]);
+  const auto r = read_ply(header("ascii",
+                                 "element vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+                                 "property float nx\nproperty float ny\nproperty float nz\n") +
+                          row);
+  ASSERT_TRUE(r.cloud.has_normals());
+  EXPECT_EQ(r.cloud.normals[0], Vec3f(n[0], n[1], n[2]));
+  EXPECT_EQ(r.cloud.normals[1], Vec3f(0, 0, 1));
 }
 
 TEST(PlyReader, LargeCoordinatesGetAGlobalShift) {
