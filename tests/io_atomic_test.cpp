@@ -212,13 +212,16 @@ TEST(AtomicFolder, AFailedRunLeavesTheOldFolderUntouched) {
   EXPECT_EQ(entries(dir.path("")), std::set<std::string>{"out"});
 }
 
-TEST(AtomicFolder, MakesANewFolder) {
+TEST(AtomicFolder, MakesANewFolderAndItsParents) {
   TempDir dir;
   AtomicFolder folder(dir.path("new/"), kNames);
   write_file(folder.staging() + "/a.txt", "a");
   folder.commit();
   EXPECT_EQ(entries(dir.path("new")), std::set<std::string>{"a.txt"});
   EXPECT_EQ(entries(dir.path("")), std::set<std::string>{"new"});
+  AtomicFolder nested(dir.path("p/q/out"), kNames);
+  nested.commit();
+  EXPECT_TRUE(fs::is_directory(dir.path("p/q/out")));
 }
 
 TEST(AtomicFolder, RefusesAFolderHoldingOtherFilesAndTouchesNothing) {

@@ -71,7 +71,8 @@ AtomicFolder::AtomicFolder(std::string path, std::vector<std::string> names)
     }
   }
   const fs::path parent = folder.parent_path();
-  if (!fs::is_directory(parent, ec)) throw Error(path + ": folder " + parent.string() + " does not exist");
+  fs::create_directories(parent, ec);  // as write_feature_lines always did; not part of the swap
+  if (!fs::is_directory(parent, ec)) throw Error(path + ": cannot create the folder " + parent.string());
   remove_abandoned(parent, folder, names_);
   static thread_local std::mt19937_64 random{std::random_device{}()};
   for (int attempt = 0; attempt < 100 && staging_.empty(); ++attempt) {

@@ -75,13 +75,13 @@ const std::array<std::int16_t, kMaxExponent2 - kMinExponent2 + 1> kDecimalOfBina
 // Whether `x` is a whole multiple of the smallest power of ten >= `width` (> 0, finite), up to
 // the rounding of decimal text to binary: a decimal with no digit finer than that power.
 inline bool decimal_multiple(double x, double width) {
-  int exponent2 = 0;
   std::uint64_t bits;
   std::memcpy(&bits, &width, sizeof bits);
   const int biased = static_cast<int>((bits >> 52) & 0x7ff);
-  exponent2 = biased == 0 ? kMinExponent2 : biased - 1023;  // floor(log2(width)); subnormals: the least
+  // floor(log2(width)); subnormals count as the least exponent, infinity as the greatest
+  const int exponent2 = biased == 0 ? kMinExponent2 : std::min(biased - 1023, kMaxExponent2);
   int j = kDecimalOfBinary[exponent2 - kMinExponent2];
-  if (j < kPowRange && pow10(j) < width) ++j;
+  while (j < kPowRange && pow10(j) < width) ++j;  // once at most, but for subnormal widths
   const double m = j <= 0 ? x * pow10(-j) : x / pow10(j);
   return std::abs(m - round_to_integer(m)) <= std::abs(m) * 0x1p-50;
 }
