@@ -186,7 +186,8 @@ Command add_features_command(CLI::App& app, const GlobalOptions& global) {
   CLI::App* sub = app.add_subcommand("features", "Ridge and valley lines and a line drawing (SPEC B.1-B.8)");
   sub->add_option("CLOUD", o->cloud, "Point cloud")->required();
   sub->add_option("-o,--output", o->out,
-                  "Output folder: ridges.obj, valleys.obj, lines.json, illustration.svg (and lines.dxf)")
+                  "Output folder: ridges.obj, valleys.obj, lines.json, illustration.svg (and lines.dxf); replaced as "
+                  "a whole, so it must hold nothing else")
       ->required();
   sub->add_option("--sigma", o->lines.sigma,
                   "Threshold (1/unit) on the strength of ridge and valley points (SPEC B.5); 0 or absent: "
