@@ -96,7 +96,9 @@ TEST(Orientation, StoneToolAgreesWithTheExactNormals) {
     OrientationOptions options;
     options.method = method;
     const OrientationReport r = orient_normals(u.points(), n, u.graph, options);
-    if (method == OrientationMethod::outward) EXPECT_EQ(r.components, 1u);
+    if (method == OrientationMethod::outward) {
+      EXPECT_EQ(r.components, 1u);
+    }
     const std::size_t bad = wrong(u, n, [&](std::size_t i) { return u.shape.cloud.normals[i]; });
     EXPECT_LT(bad, u.points().size() / 500) << bad;
   }
