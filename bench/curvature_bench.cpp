@@ -1,4 +1,4 @@
-// Per-point estimation (SPEC B.1-B.4, docs/curvature.md) stage by stage on the synthetic stone
+// Per-point estimation (method.md B.1-B.4, docs/curvature.md) stage by stage on the synthetic stone
 // tool (sample::sample_stone_tool, noise-free, in index_cloud's spatial order) at 100k, 650k (the
 // paper's largest cloud) and 1M points: wall seconds per stage and the peak resident memory of
 // the pipeline. A plain program printing a table; each size runs in a child process so that its
@@ -12,7 +12,7 @@
 // Columns (estimate_curvature's StageSeconds, default options): knn = find_neighbours (M = 30),
 // pca = PCA normals, select = angle criterion, smooth = 5 Gaussian iterations, renorm =
 // refine_normals on the smoothed cloud, orient = propagation + flips (serial), fit = cubic fit;
-// curv = knn + pca + select + renorm + fit (the curvature stage of issue 5), all = every stage;
+// curv = knn + pca + select + renorm + fit, all = every stage;
 // kept = kept neighbours per point. Best of R runs (default 3) per column. peakMiB is VmHWM of the child after the pipeline runs (sampling and
 // indexing included), pipeMiB that minus the RSS of the indexed cloud before them (VmHWM is reset
 // after indexing where the kernel allows).

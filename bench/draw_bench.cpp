@@ -1,4 +1,4 @@
-// Drawing curves on a 1M-point cloud (the paper's B-spline patch, SPEC A.3, 246 x 38 x 102 mm):
+// Drawing curves on a 1M-point cloud (the paper's B-spline patch, method.md A.3, 246 x 38 x 102 mm):
 // a design polyline of 8 vertices across the patch drawn by each definition, about 200 nodes for
 // the spline modes and the explicit mode. The target for Definition 6 is 16 ms per curve (a curve
 // following the mouse at 60 fps). Columns: real time per curve (ms), "nodes" per curve. The
@@ -84,7 +84,7 @@ void BM_Smooth_Def4_Defaults(benchmark::State& state) { draw_bench(state, DrawMo
 void BM_SmoothSpline_Def6_Defaults(benchmark::State& state) { draw_bench(state, DrawMode::smooth_spline, true); }
 
 // Definitions 5 and 6 with the design spline through the clicks as given (40 mm from the cloud,
-// SPEC A.7 literally): the same rays, each node's projection starting 40 mm away.
+// method.md A.7 literally): the same rays, each node's projection starting 40 mm away.
 void as_given_bench(benchmark::State& state, DrawMode mode) {
   const Scene& s = scene();
   DrawOptions o = options(mode);

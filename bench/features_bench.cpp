@@ -1,4 +1,4 @@
-// The whole `cloudcurves features` pipeline (SPEC B.1-B.8) stage by stage on the synthetic stone
+// The whole `cloudcurves features` pipeline (method.md B.1-B.8) stage by stage on the synthetic stone
 // tool at 100k, 650k (the paper's largest cloud) and 1M points, from a binary PLY on disk to the
 // written outputs: wall seconds per stage and the peak resident memory of the process. Each size
 // runs in a child process so that its peak is its own. A plain program printing a table.

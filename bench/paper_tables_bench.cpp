@@ -1,4 +1,4 @@
-// The paper's Tables 1 and 2 (SPEC A.3), row by row: four test vertices projected onto thin
+// The paper's Tables 1 and 2 (method.md A.3), row by row: four test vertices projected onto thin
 // clouds of N = 10k .. 300k points and onto thick clouds of N = 10k with r = 0 .. 4 mm, sampled
 // from the B-spline test patch; R is the distance to the exact ray/patch intersection (Newton).
 // Each row gives, for the paper's method and for the robust one, the iterations, R, the final

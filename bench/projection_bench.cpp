@@ -1,4 +1,4 @@
-// PointProjection (SPEC A.3) timings and accuracy on the paper's B-spline test patch: per
+// PointProjection (method.md A.3) timings and accuracy on the paper's B-spline test patch: per
 // projection, reference vs fast path, paper vs robust, for N = 10k .. 5M; agreement of the fast
 // path with the reference; accuracy against the exact (Newton) intersection on thin and thick
 // clouds (the paper's Tables 1 and 2). A plain program printing tables (docs/projection.md quotes

@@ -15,7 +15,7 @@ inline double cpu_seconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-// N points on the paper's B-spline patch, moved along the normal by noise * U[-1, 1] (SPEC A.3).
+// N points on the paper's B-spline patch, moved along the normal by noise * U[-1, 1] (method.md A.3).
 inline Cloud patch_cloud(std::size_t n, double noise, std::uint64_t seed = 7) {
   sample::SampleOptions o;
   o.points = n;

@@ -12,9 +12,9 @@ cli=build/bin/cloudcurves
 "$cli" sample last -n 200000 -o "$out/shoe_last.ply"
 "$cli" sample patch -n 100000 -o "$out/bspline_patch.ply"
 "$cli" info "$out/stone_tool.ply" | tee "$out/stone_tool.info.txt"
-# Feature lines of the stone tool (SPEC Part B) and its line drawing, front and back, to scale.
+# Feature lines of the stone tool (method.md Part B) and its line drawing, front and back, to scale.
 "$cli" features "$out/stone_tool.ply" -o "$out/stone_tool_features" --dxf
-# Style lines drawn onto the last (SPEC Part A, smooth projected splines), with an SVG preview.
+# Style lines drawn onto the last (method.md Part A, smooth projected splines), with an SVG preview.
 "$cli" draw "$out/shoe_last.ply" --design examples/last_design.json --mode smooth-spline -o "$out/last_curves.obj"
 "$cli" draw "$out/shoe_last.ply" --design examples/last_design.json --mode smooth-spline -o "$out/last_curves.svg"
 "$cli" draw "$out/shoe_last.ply" --design examples/last_design.json --mode smooth-spline -o "$out/last_curves.json"

@@ -267,7 +267,7 @@ TEST_F(Cli, ProjectAndDrawOnEmptyOnePointAndFarClouds) {
   CliRun r = run_cli("project " + path("empty.xyz") + " --rays " + path("rays.json") + " -o " + path("o.json"));
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.out.find("no points"), std::string::npos) << r.out;
-  // One point: a ray through it lands on it, the other misses (SPEC A.3 on a one-point cloud).
+  // One point: a ray through it lands on it, the other misses (method.md A.3 on a one-point cloud).
   r = run_cli("project " + path("one.xyz") + " --rays " + path("rays.json") + " -o " + path("o.json"));
   ASSERT_EQ(r.code, 0) << r.out;
   std::ifstream in(path("o.json"));

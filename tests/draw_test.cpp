@@ -1,4 +1,4 @@
-// Drawing curves onto clouds (draw/): Definitions 2-6 of SPEC A.5-A.7 on sampled planes, spheres
+// Drawing curves onto clouds (draw/): Definitions 2-6 of method.md A.5-A.7 on sampled planes, spheres
 // and cylinders with exact answers, the smooth projection's limits (g = 0, g = 1) and
 // monotonicity, miss handling and bad input.
 #include <cloudcurves/core/error.h>

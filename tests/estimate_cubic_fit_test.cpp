@@ -1,4 +1,4 @@
-// The Goldfeather-Interrante cubic fit at one point (estimate/cubic_fit.h, SPEC B.4): exact
+// The Goldfeather-Interrante cubic fit at one point (estimate/cubic_fit.h, method.md B.4): exact
 // recovery of a cubic height field, signs and directions, the degenerate statuses.
 #include <cloudcurves/estimate/cubic_fit.h>
 #include <cloudcurves/sample/random.h>

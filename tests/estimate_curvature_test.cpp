@@ -1,4 +1,4 @@
-// Principal curvatures and directions (estimate/curvature.h, SPEC B.1-B.4) against shapes with
+// Principal curvatures and directions (estimate/curvature.h, method.md B.1-B.4) against shapes with
 // exact answers, invariances (scale, rigid motion, point order, thread count), the pipeline
 // against its stages, and degenerate input.
 #include <cloudcurves/core/parallel.h>
@@ -86,7 +86,7 @@ TEST(Curvature, SphereWithDefaultSmoothingIsBiasedButCentred) {
 TEST(Curvature, NoisySphereNeedsTheSmoothing) {
   // Noise of 0.2 x the mean spacing along the normal.
   const Indexed s(sample::sample_sphere(2.0, sampled(20000, 5, 0.005)));
-  CurvatureOptions paper;  // SPEC B.3's 5 iterations, whatever the noise
+  CurvatureOptions paper;  // method.md B.3's 5 iterations, whatever the noise
   paper.adaptive_smoothing = false;
   CurvatureOptions none = no_smoothing();
   none.adaptive_smoothing = false;

@@ -1,4 +1,4 @@
-// PCA and quadric normals (estimate/normals.h, SPEC B.1) and the neighbour table
+// PCA and quadric normals (estimate/normals.h, method.md B.1) and the neighbour table
 // (estimate/neighbours.h): the 3x3 solver near degenerate spectra, accuracy on a sphere, the
 // degenerate statuses, agreement of find_neighbours with the k-d tree's knn_all.
 #include <cloudcurves/estimate/neighbours.h>

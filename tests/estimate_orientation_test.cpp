@@ -1,4 +1,4 @@
-// Normal orientation (estimate/orientation.h, SPEC B.1): propagation plus one flip per component
+// Normal orientation (estimate/orientation.h, method.md B.1): propagation plus one flip per component
 // on closed shapes (outward), thin shapes and the stone tool (against exact normals), open
 // patches (consistent), several components, the input-normal and viewpoint rules.
 #include <cloudcurves/estimate/neighbours.h>

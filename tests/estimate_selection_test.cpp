@@ -1,4 +1,4 @@
-// Neighbour selection by the angle criterion (estimate/selection.h, SPEC B.2, Linsen 2001):
+// Neighbour selection by the angle criterion (estimate/selection.h, method.md B.2, Linsen 2001):
 // the kept neighbours against a plain double-precision walk, their pairwise angles, the nearest
 // always kept, s_p, alpha = 0, duplicates, bad arguments.
 #include <cloudcurves/core/parallel.h>
@@ -28,7 +28,7 @@ Vec3d tangent(const Vec3f& p, const Vec3f& q, const Vec3f& n) {
 
 double angle_deg(const Vec3d& a, const Vec3d& b) { return std::atan2(a.cross(b).norm(), a.dot(b)) * 180 / M_PI; }
 
-// The criterion as SPEC B.2 states it: walk every neighbour, keep one whose angle to each kept one
+// The criterion as method.md B.2 states it: walk every neighbour, keep one whose angle to each kept one
 // is at least alpha (no early exit, double precision).
 std::vector<std::uint32_t> reference(const Cloud& c, const std::vector<Vec3f>& normals, const NeighbourIndices& nb,
                                      std::size_t i, double alpha) {

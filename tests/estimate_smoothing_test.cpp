@@ -1,4 +1,4 @@
-// Smoothing before the fit (estimate/smoothing.h, SPEC B.3): what it removes, what it keeps,
+// Smoothing before the fit (estimate/smoothing.h, method.md B.3): what it removes, what it keeps,
 // Taubin's lambda|mu against shrinkage, fixed points, bad options.
 #include <cloudcurves/core/parallel.h>
 #include <cloudcurves/estimate/neighbours.h>

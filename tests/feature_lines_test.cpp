@@ -1,4 +1,4 @@
-// Feature-line extraction (SPEC B.5-B.8) on inputs with known answers: per-point curvature fields
+// Feature-line extraction (method.md B.5-B.8) on inputs with known answers: per-point curvature fields
 // set by hand on a grid plane (ridge bands along known curves), so the growing, cleaning, closing,
 // junction and smoothing stages are checked apart from curvature estimation.
 #include <cloudcurves/core/error.h>

@@ -1,4 +1,4 @@
-// Feature lines end to end on sampled shapes with known ridges (SPEC B): the knapped stone tool
+// Feature lines end to end on sampled shapes with known ridges (method.md B): the knapped stone tool
 // (ground-truth scar boundaries from its construction), a noisy stone tool, a box (12 edges) and
 // a plane (nothing). The whole pipeline (FeaturePipeline: stray points, spacing, estimates,
 // lines), all with its defaults.

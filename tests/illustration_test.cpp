@@ -1,4 +1,4 @@
-// Illustrations (issue 5 item 5): the SVG read back with a small XML checker; outlines of
+// Illustrations: the SVG read back with a small XML checker; outlines of
 // sampled shapes against their exact areas and extents; visibility on both faces and on the rim;
 // the scale bar; stroke widths per line kind in both styles; the embedded PNG decoded with zlib;
 // alignment under rigid motions; degenerate inputs.

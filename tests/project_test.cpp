@@ -1,5 +1,5 @@
 // Directed projection, PointProjection (paper and robust, fast and reference) and camera rays:
-// SPEC A.1-A.4.
+// method.md A.1-A.4.
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/core/parallel.h>
 #include <cloudcurves/project/camera.h>
@@ -90,7 +90,7 @@ TEST(ProjectionDirected, RefusesBadInput) {
   EXPECT_THROW(directed_projection(pts, {0.0}, Ray{}), Error);
 }
 
-// SPEC A.1 error bound: every point moved by at most eps with the weights kept changes t by at
+// method.md A.1 error bound: every point moved by at most eps with the weights kept changes t by at
 // most eps (unit n).
 TEST(ProjectionDirected, ErrorBoundUnderPerturbation) {
   Rng rng(17);

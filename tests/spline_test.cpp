@@ -54,7 +54,7 @@ TEST(SplineLinear, SpdTridiagonalEqualsDenseSolve) {
     test::Rng rng(seed);
     const std::size_t n = 1 + seed % 37;
     // Random SPD tridiagonal: B^T B + I restricted to tridiagonal need not be SPD, so build it
-    // diagonally dominant with random signs, plus some weakly dominant rows like SPEC eq. 17's.
+    // diagonally dominant with random signs, plus some weakly dominant rows like method.md eq. 17's.
     std::vector<double> diag(n), off(n > 0 ? n - 1 : 0), rhs(n);
     Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(n, n);
     for (std::size_t i = 0; i + 1 < n; ++i) off[i] = rng.uniform(-1, 1);

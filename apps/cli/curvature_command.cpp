@@ -1,5 +1,5 @@
 // `cloudcurves curvature CLOUD -o OUT`: per-point normals, principal curvatures and directions
-// (SPEC B.1-B.4, docs/curvature.md), written as extra float properties beside the original
+// (method.md B.1-B.4, docs/curvature.md), written as extra float properties beside the original
 // points, in the original order.
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/estimate/curvature.h>
@@ -98,7 +98,7 @@ int run_curvature(CurvatureCommandOptions& o, const GlobalOptions& global) {
 Command add_curvature_command(CLI::App& app, const GlobalOptions& global) {
   auto o = std::make_shared<CurvatureCommandOptions>();
   CLI::App* sub = app.add_subcommand(
-      "curvature", "Normals, principal curvatures k1 >= k2 (1/unit, convex positive) and directions (SPEC B.1-B.4)");
+      "curvature", "Normals, principal curvatures k1 >= k2 (1/unit, convex positive) and directions (method.md B.1-B.4)");
   sub->add_option("CLOUD", o->cloud, "Point cloud")->required();
   sub->add_option("-o,--output", o->out,
                   "OUT.ply/.pcd/.xyz...: the input points in their order with nx ny nz, k1 k2, d1x d1y d1z, "

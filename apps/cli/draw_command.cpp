@@ -1,5 +1,5 @@
 // `cloudcurves draw CLOUD --design DESIGN.json --mode MODE -o OUT`: curves drawn onto the cloud
-// (SPEC A.5-A.7), one output curve per design polyline, in input order.
+// (method.md A.5-A.7), one output curve per design polyline, in input order.
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/draw/draw_curve.h>
 #include <cloudcurves/export/curves.h>
@@ -82,7 +82,7 @@ int run_draw(const DrawCommandOptions& o, const GlobalOptions& global) {
 
 Command add_draw_command(CLI::App& app, const GlobalOptions& global) {
   auto options = std::make_shared<DrawCommandOptions>();
-  CLI::App* sub = app.add_subcommand("draw", "Draw design polylines onto the cloud (SPEC A.5-A.7)");
+  CLI::App* sub = app.add_subcommand("draw", "Draw design polylines onto the cloud (method.md A.5-A.7)");
   sub->add_option("CLOUD", options->cloud, "Point cloud")->required();
   sub->add_option("--design", options->design,
                   "DESIGN.json: {\"polylines\": [{\"vertices\": [...], \"directions\": [...] | \"direction\": [x, y, z]}]} "

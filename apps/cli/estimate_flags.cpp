@@ -9,14 +9,14 @@
 namespace cloudcurves::cli {
 
 void EstimateFlags::add_to(CLI::App& sub, const std::string& smooth_sigma_flag) {
-  sub.add_option("--neighbours", estimate.neighbours, "M nearest neighbours (SPEC B.1)")
+  sub.add_option("--neighbours", estimate.neighbours, "M nearest neighbours (method.md B.1)")
       ->check(CLI::Range(3, 1000))
       ->capture_default_str();
-  sub.add_option("--angle", estimate.select_angle_deg, "Angle criterion in degrees, 0 keeps all M (SPEC B.2)")
+  sub.add_option("--angle", estimate.select_angle_deg, "Angle criterion in degrees, 0 keeps all M (method.md B.2)")
       ->check(number_in(0, 179))
       ->capture_default_str();
   smooth_iterations_ = sub.add_option("--smooth-iterations", estimate.smoothing.iterations,
-                                      "Smoothing iterations, 0: none (SPEC B.3); absent: from the scan's noise (0 on "
+                                      "Smoothing iterations, 0: none (method.md B.3); absent: from the scan's noise (0 on "
                                       "a clean scan, 5 on a noisy one)")
                            ->check(CLI::Range(0, 1000));
   sub.add_option("--smoothing", smoothing, "gaussian, or taubin (lambda then mu per iteration: no shrinking)")
@@ -42,7 +42,7 @@ void EstimateFlags::add_to(CLI::App& sub, const std::string& smooth_sigma_flag) 
       ->expected(3)
       ->check(finite_number());
   sub.add_option("--fit-normals", fit_normals,
-                 "Normals for the fit: quadric (PCA refined by a local quadric) or pca (SPEC B.1 as written)")
+                 "Normals for the fit: quadric (PCA refined by a local quadric) or pca (method.md B.1 as written)")
       ->check(CLI::IsMember({"quadric", "pca"}))
       ->capture_default_str();
   sub.add_flag("--timings", timings, "Print the seconds of each stage on stderr");

@@ -1,5 +1,5 @@
 #pragma once
-// The per-point estimation flags (SPEC B.1-B.4) shared by `curvature` and `features`.
+// The per-point estimation flags (method.md B.1-B.4) shared by `curvature` and `features`.
 #include <cloudcurves/core/cloud.h>
 #include <cloudcurves/estimate/curvature.h>
 

@@ -1,4 +1,4 @@
-// `cloudcurves features CLOUD -o OUTDIR`: feature lines for illustration (SPEC B.1-B.8): the
+// `cloudcurves features CLOUD -o OUTDIR`: feature lines for illustration (method.md B.1-B.8): the
 // per-point estimates, ridge and valley lines, their modification and smoothing; writes
 // ridges.obj, valleys.obj, lines.json, illustration.svg and, with --dxf, lines.dxf. The folder
 // is replaced as a whole (AtomicFolder): a failed run leaves the old one as it was.
@@ -189,14 +189,14 @@ int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
 
 Command add_features_command(CLI::App& app, const GlobalOptions& global) {
   auto o = std::make_shared<FeaturesCommandOptions>();
-  CLI::App* sub = app.add_subcommand("features", "Ridge and valley lines and a line drawing (SPEC B.1-B.8)");
+  CLI::App* sub = app.add_subcommand("features", "Ridge and valley lines and a line drawing (method.md B.1-B.8)");
   sub->add_option("CLOUD", o->cloud, "Point cloud")->required();
   sub->add_option("-o,--output", o->out,
                   "Output folder: ridges.obj, valleys.obj, lines.json, illustration.svg (and lines.dxf); replaced as "
                   "a whole, so it must hold nothing else")
       ->required();
   sub->add_option("--sigma", o->lines.sigma,
-                  "Threshold (1/unit) on the strength of ridge and valley points (SPEC B.5); 0 or absent: "
+                  "Threshold (1/unit) on the strength of ridge and valley points (method.md B.5); 0 or absent: "
                   "automatic, max(bend / spacing, 4.5 x 1.4826 x MAD of the smaller principal curvature)")
       ->check(non_negative_number());
   sub->add_option("--bend", o->lines.automatic.bend,
@@ -205,7 +205,7 @@ Command add_features_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   sub->add_option("--strength", o->strength,
                   "prominence: curvature above its surroundings (curved faces give no lines); curvature: kappa "
-                  "itself (SPEC B.5)")
+                  "itself (method.md B.5)")
       ->check(CLI::IsMember({"prominence", "curvature"}))
       ->capture_default_str();
   sub->add_option("--ring", o->ring,
@@ -216,7 +216,7 @@ Command add_features_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   sub->add_option("--axes", o->lines.axes,
                   "local: grow along each point's own line direction (any pose); or slicing axes, letters of xyz "
-                  "(SPEC B.6; the paper: xy for thin tools)")
+                  "(method.md B.6; the paper: xy for thin tools)")
       ->capture_default_str();
   sub->add_flag("--keep-outliers", o->keep_outliers,
                 "Keep stray points (isolated, or hovering off the surface) instead of leaving them out");
@@ -226,7 +226,7 @@ Command add_features_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--noise", o->noise,
                   "The scanner's noise (RMS distance from the surface, cloud units) instead of the measured one")
       ->check(CLI::NonNegativeNumber);
-  sub->add_option("--slice", o->lines.slice_spacings, "Slab thickness d in point spacings (median nearest-neighbour distance; SPEC B.6)")
+  sub->add_option("--slice", o->lines.slice_spacings, "Slab thickness d in point spacings (median nearest-neighbour distance; method.md B.6)")
       ->check(number_in(0, kMaxSliceSpacings, /*open_min=*/true))
       ->capture_default_str();
   sub->add_option("--min-line", o->lines.min_line_spacings, "Remove lines shorter than this (spacings)")
@@ -238,10 +238,10 @@ Command add_features_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   sub->add_option("--sharp", o->lines.sharp, "K(l) above which a line is sharp and drawn thick (1/unit); 0: 3 x sigma")
       ->check(non_negative_number());
-  sub->add_flag("--no-close", o->no_close, "Leave open line ends open (skip SPEC B.7.1)");
+  sub->add_flag("--no-close", o->no_close, "Leave open line ends open (skip method.md B.7.1)");
   sub->add_option("--junctions", o->junctions,
                   "continue: lines that continue each other through a junction stay one smooth line (the scar "
-                  "removed last); split: every junction ends every branch (SPEC B.8 as written)")
+                  "removed last); split: every junction ends every branch (method.md B.8 as written)")
       ->check(CLI::IsMember({"continue", "split"}))
       ->capture_default_str();
   sub->add_flag("--dxf", o->dxf, "Also write lines.dxf (R12 3D polylines on RIDGES, RIDGES_SHARP, VALLEYS... layers)");

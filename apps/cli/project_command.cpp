@@ -1,5 +1,5 @@
 // `cloudcurves project CLOUD --rays RAYS.json -o OUT.json`: directed projection of many rays
-// (SPEC A.1-A.3), results in the order of the rays.
+// (method.md A.1-A.3), results in the order of the rays.
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/io/polyline_io.h>
 #include <cloudcurves/project/projection.h>
@@ -58,7 +58,7 @@ int run_project(const ProjectCommandOptions& o, const GlobalOptions& global) {
 
 Command add_project_command(CLI::App& app, const GlobalOptions& global) {
   auto options = std::make_shared<ProjectCommandOptions>();
-  CLI::App* sub = app.add_subcommand("project", "Project rays {p, n} onto the cloud (SPEC A.1-A.3)");
+  CLI::App* sub = app.add_subcommand("project", "Project rays {p, n} onto the cloud (method.md A.1-A.3)");
   sub->add_option("CLOUD", options->cloud, "Point cloud")->required();
   sub->add_option("--rays", options->rays, "RAYS.json: {\"rays\": [{\"p\": [x, y, z], \"n\": [x, y, z]}, ...]}")->required();
   sub->add_option("-o,--output", options->out, "OUT.json: {\"points\": [{\"p\", \"iterations\", \"subcloud\", \"status\"}]}")

@@ -12,7 +12,7 @@
 namespace cloudcurves::cli {
 
 void ProjectionFlags::add_to(CLI::App& app) {
-  app.add_option("--method", method, "paper: SPEC A.3 exactly; robust: scale-aware weights + local surface fit")
+  app.add_option("--method", method, "paper: method.md A.3 exactly; robust: scale-aware weights + local surface fit")
       ->check(CLI::IsMember({"paper", "robust"}))
       ->capture_default_str();
   app.add_option("--eps", eps, "Stop when a step is shorter than this (cloud units)")

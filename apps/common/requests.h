@@ -1,6 +1,6 @@
 #pragma once
 // The JSON request and response shapes shared by `cloudcurves project` / `draw` and the server's
-// /api/project and /api/curves: rays, cameras with pixels (SPEC A.4), design polylines, and
+// /api/project and /api/curves: rays, cameras with pixels (method.md A.4), design polylines, and
 // projection results. Coordinates in these documents are world coordinates. Rays and cameras
 // refuse members other than theirs when the JsonInput refuses unknown members (the server's does;
 // the CLI's request files are read as before).
@@ -35,7 +35,7 @@ struct Camera {
 };
 Camera parse_camera(const JsonInput& in, const nlohmann::json& j, const std::string& where);
 
-// Camera rays (SPEC A.4) through the pixels [[px, py], ...] at `where`; a pixel that cannot be
+// Camera rays (method.md A.4) through the pixels [[px, py], ...] at `where`; a pixel that cannot be
 // unprojected is a JsonError at its index.
 std::vector<Ray> rays_from_pixels(const JsonInput& in, const Camera& camera, const nlohmann::json& pixels,
                                   const std::string& where);

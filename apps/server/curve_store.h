@@ -1,6 +1,6 @@
 #pragma once
 // The server's curves: each a design (vertices with projection directions, world coordinates) and
-// drawing parameters, and the curve last drawn from it onto the cloud (SPEC A.5-A.7). Shared by
+// drawing parameters, and the curve last drawn from it onto the cloud (method.md A.5-A.7). Shared by
 // every client (browser tab) of one server. Drawing runs outside the lock, so long curves never
 // block other requests; of two overlapping updates of one curve, the one that started last wins.
 #include <cloudcurves/draw/draw_curve.h>

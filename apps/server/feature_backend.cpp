@@ -1,4 +1,4 @@
-// The feature panel's backend over the library (SPEC B.1-B.8). The per-point estimates are the
+// The feature panel's backend over the library (method.md B.1-B.8). The per-point estimates are the
 // slow part (about 1 s per 200k points) and depend only on M, the angle and the smoothing, so
 // they are kept between jobs and recomputed only when those change; sigma, the slices and the
 // axes rerun the line extraction alone.

@@ -1,5 +1,5 @@
 #pragma once
-// The feature-line panel's extension point (SPEC Part B over HTTP). The server runs feature
+// The feature-line panel's extension point (method.md Part B over HTTP). The server runs feature
 // extraction as background jobs (newest parameters win: starting a job cancels the one running),
 // reports their progress and keeps the last finished result for display and export. What a job
 // computes is a FeatureBackend; a build without one answers the /api/features endpoints with 501.
@@ -46,7 +46,7 @@ class FeatureBackend {
   virtual ~FeatureBackend() = default;
   virtual FeatureResult extract(const FeatureParams& params, const ProgressFn& progress,
                                 const std::atomic<bool>& cancelled) = 0;
-  // The signed feature curvature (SPEC B.5's kappa) per cloud point from the last estimate, for
+  // The signed feature curvature (method.md B.5's kappa) per cloud point from the last estimate, for
   // colouring the points; null before the first job. Called from request threads while a job may
   // run: implementations hand out an immutable snapshot.
   virtual std::shared_ptr<const std::vector<float>> curvature() const { return nullptr; }

@@ -1,5 +1,5 @@
 #pragma once
-// The feature panel's parameters (SPEC B.1-B.6), as the front end sends them to /api/features:
+// The feature panel's parameters (method.md B.1-B.6), as the front end sends them to /api/features:
 // request_params.h reads and range-checks them, feature_backend.cpp hands them to the library.
 
 namespace cloudcurves::server {

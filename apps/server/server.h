@@ -1,9 +1,9 @@
 #pragma once
 // `cloudcurves serve`: an HTTP server over the library for one loaded cloud. It keeps the cloud,
 // its k-d tree and projection context in memory, serves the front end (assets.h) and a JSON API
-// (docs/web.md): cloud info and point buffers, projection of rays and camera clicks (SPEC A.1-A.4),
-// curves drawn onto the cloud (SPEC A.5-A.7), design save/load, export (OBJ, PLY, JSON, SVG, DXF)
-// and feature-line jobs (feature_jobs.h; 501 until SPEC Part B is in).
+// (docs/web.md): cloud info and point buffers, projection of rays and camera clicks (method.md A.1-A.4),
+// curves drawn onto the cloud (method.md A.5-A.7), design save/load, export (OBJ, PLY, JSON, SVG, DXF)
+// and feature-line jobs (feature_jobs.h).
 //
 // Robustness (docs/reliability.md, "The local server"): every /api/ call carries the run's secret
 // token, and only requests whose Host names this server are answered (access.h); request bodies

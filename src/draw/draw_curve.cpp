@@ -1,4 +1,4 @@
-// Drawing curves onto the cloud: Definitions 2, 3, 5 and 6 of SPEC A.5-A.7, with Definition 4
+// Drawing curves onto the cloud: Definitions 2, 3, 5 and 6 of method.md A.5-A.7, with Definition 4
 // (smooth_projection) for the smooth modes (see draw/draw_curve.h).
 #include <cloudcurves/draw/draw_curve.h>
 
@@ -191,7 +191,7 @@ class NodeChain {
   bool pending_gap_ = false;
 };
 
-// The projections of the design vertices that hit (the pp_i of SPEC A.5).
+// The projections of the design vertices that hit (the pp_i of method.md A.5).
 std::vector<Node> project_vertices(const ProjectionContext& context, const DesignPolyline& design,
                                    const std::vector<Vec3d>& directions, const ProjectionOptions& options,
                                    std::size_t& missed) {

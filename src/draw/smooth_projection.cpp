@@ -1,4 +1,4 @@
-// Smooth projection, SPEC A.6 (see draw/smooth_projection.h).
+// Smooth projection, method.md A.6 (see draw/smooth_projection.h).
 #include <cloudcurves/draw/smooth_projection.h>
 
 #include <cloudcurves/core/error.h>

@@ -27,7 +27,7 @@ class KnnQuery {
 // PCA normal (unit float, NaN when degenerate) of points[i] and its k neighbours `row`.
 Vec3f pca_normal_at(const Vec3f* points, std::size_t i, const std::uint32_t* row, std::size_t k);
 
-// The angle criterion at one point (SPEC B.2); holds its parameters and scratch space, so make
+// The angle criterion at one point (method.md B.2); holds its parameters and scratch space, so make
 // one per thread.
 class AngleSelector {
  public:

@@ -27,7 +27,7 @@ struct RasterPoints {
 };
 RasterPoints raster_points(const Cloud& cloud, std::size_t max_points, bool with_normals);
 
-// Mean nearest-neighbour distance of `points` (k-d tree, SPEC B.6's spacing); for fewer than two
+// Mean nearest-neighbour distance of `points` (k-d tree, method.md B.6's spacing); for fewer than two
 // distinct points a stand-in: the bounding-box diagonal / 100, or 1 for a single location.
 double raster_spacing(const std::vector<Vec3f>& points);
 

@@ -1,4 +1,4 @@
-// SPEC B.5-B.8 in order: feature points, growing, cleaning (thin + prune), closing, then lines
+// method.md B.5-B.8 in order: feature points, growing, cleaning (thin + prune), closing, then lines
 // assembled from branches (with the junction rule), classified sharp or not, and smoothed.
 #include <cloudcurves/features/feature_lines.h>
 

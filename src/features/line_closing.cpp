@@ -116,7 +116,7 @@ ClosingResult close_open_ends(FeatureGraph& graph, const FeatureInput& input, co
       if (!(direction.norm() > 0)) break;
       direction.normalize();
       const Vec3d target = tail.back() + options.step * direction;
-      // Snap: the nearest cloud point joins the line (SPEC B.7.1); the pen that the next tangent
+      // Snap: the nearest cloud point joins the line (method.md B.7.1); the pen that the next tangent
       // is taken from moves to the target's foot on the local plane instead, so that the
       // sideways offset of the nearest sample (up to half a spacing) does not steer the extension.
       std::uint32_t near[12];

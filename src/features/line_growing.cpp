@@ -1,4 +1,4 @@
-// Algorithm 1 of SPEC B.6. Everything that does not depend on where lines already are is computed
+// Algorithm 1 of method.md B.6. Everything that does not depend on where lines already are is computed
 // up front and in parallel: each feature point's slab, the clusters of every slab, and each
 // point's successor (the strongest candidate of the next slab within r_p = s_p + d, eq. 5). The
 // walk over the slabs that follows only keeps track of the line ends.

@@ -1,4 +1,4 @@
-// PointProjection (SPEC A.1-A.3): the plain reference, the fast path over the moment tree, the
+// PointProjection (method.md A.1-A.3): the plain reference, the fast path over the moment tree, the
 // robust method's driver, and the batch.
 #include <cloudcurves/project/projection.h>
 
@@ -145,7 +145,7 @@ struct PaperOutcome {
 };
 
 // ---------------------------------------------------------------------------------------------
-// Reference: SPEC A.3 as written, O(N) per iteration.
+// Reference: method.md A.3 as written, O(N) per iteration.
 
 PaperOutcome paper_reference(const Cloud& cloud, const Vec3d& p0, const Vec3d& n, double h, double eps, int cap) {
   const double inv_h2 = 1.0 / (h * h);

@@ -1,5 +1,5 @@
 #pragma once
-// Drawing curves onto a cloud (SPEC A.5-A.7, the paper's Definitions 2-6): a design polyline of
+// Drawing curves onto a cloud (method.md A.5-A.7, the paper's Definitions 2-6): a design polyline of
 // vertices with projection directions becomes a polyline lying on the cloud, and in the spline
 // modes a spline. One entry point, draw_curve, with the definition picked by DrawMode. All points
 // are in the cloud's local frame (world = cloud.origin + local). See docs/drawing.md.
@@ -12,13 +12,13 @@
 
 namespace cloudcurves {
 
-// The designer's d-polyline: vertices p_i with projection directions n_i (SPEC A.5).
+// The designer's d-polyline: vertices p_i with projection directions n_i (method.md A.5).
 struct DesignPolyline {
   std::vector<Vec3d> vertices;    // p_i, cloud local frame; at least 2, no two consecutive equal
   std::vector<Vec3d> directions;  // n_i, need not be unit: one per vertex, or one for all
 };
 
-// Camera rays (SPEC A.4, already in the cloud's local frame) as a design polyline: vertex i is
+// Camera rays (method.md A.4, already in the cloud's local frame) as a design polyline: vertex i is
 // rays[i].origin, direction i is rays[i].direction.
 DesignPolyline design_from_rays(const std::vector<Ray>& rays);
 
@@ -39,7 +39,7 @@ DrawMode parse_draw_mode(std::string_view name);
 // so that one set of defaults fits scans of any density and unit.
 struct DrawOptions {
   DrawMode mode = DrawMode::smooth_spline;  // the paper's final product: a smooth curve on the cloud
-  ProjectionOptions projection;             // how each node is projected (SPEC A.3; robust default)
+  ProjectionOptions projection;             // how each node is projected (method.md A.3; robust default)
 
   // Definition 2 (explicit_segments)
   int samples_per_segment = 16;  // each design edge is cut into this many equal pieces, the
@@ -56,14 +56,14 @@ struct DrawOptions {
                                       // 2^max_depth pieces), then `capped`
 
   // Definitions 4 and 6 (smooth, smooth_spline)
-  double gamma = 0.5;         // g of SPEC A.6 in [0, 1]: 0 plain projections, 1 shortest chain;
+  double gamma = 0.5;         // g of method.md A.6 in [0, 1]: 0 plain projections, 1 shortest chain;
                               // the paper's value
   bool fix_vertices = true;   // also keep the design vertices' nodes at their projections (else
                               // only the two end nodes), so the curve passes where the designer
                               // clicked
 
   // Definitions 5 and 6 (spline, smooth_spline)
-  int degree = 3;                         // j of SPEC A.7, reduced to min(j, vertices - 1)
+  int degree = 3;                         // j of method.md A.7, reduced to min(j, vertices - 1)
   double chord_tolerance_spacings = 0.25; // discretisation: the node polyline stays this close to
                                           // the design spline (spacings)
   double max_segment_spacings = 10;       // and its segments no longer than this (spacings), so
@@ -76,7 +76,7 @@ struct DrawOptions {
                                           // spline (and so the tolerances above) at the cloud's
                                           // scale, not the near plane's, and node projections
                                           // that start near the cloud (about 7x faster); false:
-                                          // the vertices as given (SPEC A.7 literally)
+                                          // the vertices as given (method.md A.7 literally)
   double standoff_spacings = 10;          // how far in front (spacings; may be 0 or negative)
 
   // All modes
@@ -123,7 +123,7 @@ struct DrawnCurve {
   static constexpr std::size_t npos = static_cast<std::size_t>(-1);
 };
 
-// Draws `design` onto the cloud of `context` with options.mode (SPEC A.5-A.7). Nodes whose
+// Draws `design` onto the cloud of `context` with options.mode (method.md A.5-A.7). Nodes whose
 // projection misses the cloud are dropped from the polyline and reported (status, gaps, missed,
 // vertex_nodes); a curve with fewer than 2 nodes left is `failed`, not an exception. Throws Error
 // naming the argument (and index) for fewer than 2 vertices, a non-finite or repeated consecutive

@@ -1,5 +1,5 @@
 #pragma once
-// Smooth projection (SPEC A.6, the paper's Definition 4): moves a chain of nodes along their
+// Smooth projection (method.md A.6, the paper's Definition 4): moves a chain of nodes along their
 // projection rays at once, trading closeness to each node's own projection against the length of
 // the chain, by one symmetric positive definite tridiagonal solve per free run of nodes, O(K).
 #include <cloudcurves/core/cloud.h>
@@ -17,7 +17,7 @@ struct SmoothProjection {
 // Minimises E = (1 - gamma) sum_k (t_k - t*_k)^2 + gamma sum_k |q_k - q_k+1|^2 over the free t_k,
 // with q_k = p_k + t_k n_k (n_k = the unit direction of rays[k]). Fixed nodes keep t_k = t*_k; the
 // first and the last node are always fixed, and `fixed` (empty, or one flag per node) fixes more
-// (the design vertices). Each run of free nodes between two fixed ones solves SPEC eq. 17,
+// (the design vertices). Each run of free nodes between two fixed ones solves method.md eq. 17,
 // ((1 - g) I + g A) t = (1 - g) t* + g c, where the fixed neighbours' terms move to c.
 // gamma = 0 returns the projections p_k + t*_k n_k; gamma = 1 the shortest chain (in the sum of
 // squared lengths) on the rays between the fixed nodes.

@@ -1,6 +1,6 @@
 #pragma once
 // Principal curvatures and directions by the local cubic fit of Goldfeather & Interrante (2004),
-// SPEC B.4: positions and normals of the kept neighbours, least squares, Weingarten matrix.
+// method.md B.4: positions and normals of the kept neighbours, least squares, Weingarten matrix.
 #include <cloudcurves/core/cloud.h>
 #include <cloudcurves/core/progress.h>
 #include <cloudcurves/estimate/selection.h>

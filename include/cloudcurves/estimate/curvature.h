@@ -1,5 +1,5 @@
 #pragma once
-// Per-point estimation for feature lines (SPEC B.1-B.4) in one call: neighbours, PCA normals,
+// Per-point estimation for feature lines (method.md B.1-B.4) in one call: neighbours, PCA normals,
 // angle-criterion selection, smoothing, normals again, orientation, cubic fit. Each stage is also
 // a function of its own (neighbours.h ... cubic_fit.h); estimate_curvature calls exactly those,
 // in this order, so its result equals theirs.
@@ -19,22 +19,22 @@
 namespace cloudcurves {
 
 struct CurvatureOptions {
-  int neighbours = 30;              // M of SPEC B.1: nearest neighbours for normals and selection;
+  int neighbours = 30;              // M of method.md B.1: nearest neighbours for normals and selection;
                                     // >= 3 (the cubic fit needs 3 kept neighbours)
-  double select_angle_deg = 35;     // alpha of SPEC B.2; 0 keeps all M neighbours
-  SmoothingOptions smoothing;       // SPEC B.3: 5 Gaussian iterations, lambda 0.5
+  double select_angle_deg = 35;     // alpha of method.md B.2; 0 keeps all M neighbours
+  SmoothingOptions smoothing;       // method.md B.3: 5 Gaussian iterations, lambda 0.5
   bool adaptive_smoothing = true;   // iterations from the scan's noise (smoothing_for_noise of
                                     // noise_ratio: 0 on a clean scan, 5 on a noisy one) instead of
                                     // smoothing.iterations; false: smoothing.iterations as given
   NormalMethod fit_normals = NormalMethod::quadric;  // normals on the smoothed cloud, for the
                                     // orientation and the fit. quadric: refine_normals of the first
-                                    // PCA normals; pca: PCA again (SPEC B.1 as written, but the
+                                    // PCA normals; pca: PCA again (method.md B.1 as written, but the
                                     // cubic fit is far off with PCA normals: docs/curvature.md)
-  OrientationOptions orientation;   // SPEC B.1: propagation, then outward per component
-  CubicFitOptions fit;              // SPEC B.4
+  OrientationOptions orientation;   // method.md B.1: propagation, then outward per component
+  CubicFitOptions fit;              // method.md B.4
 };
 
-// Wall seconds of each stage. The curvature stage of issue 5 is neighbours + normals + selection
+// Wall seconds of each stage. The curvature stage is neighbours + normals + selection
 // + renormals + fit; smoothing and orientation are listed apart.
 struct StageSeconds {
   double neighbours = 0, normals = 0, selection = 0, smoothing = 0, renormals = 0, orientation = 0, fit = 0;
@@ -66,7 +66,7 @@ struct CurvatureField {
 // outside [0, 180), see also validate(SmoothingOptions) and validate(CubicFitOptions)).
 void validate(const CurvatureOptions& options, const char* function);
 
-// Runs SPEC B.1-B.4 on `cloud` with its k-d tree (built over this very cloud; index_cloud's
+// Runs method.md B.1-B.4 on `cloud` with its k-d tree (built over this very cloud; index_cloud's
 // spatial order makes it about 3x faster). Curvature is estimated on the smoothed cloud and
 // reported per point of the cloud (same indices). Stages run in parallel except the orientation's
 // traversal; the result does not depend on the thread count. Progress stages: "neighbours",

@@ -1,5 +1,5 @@
 #pragma once
-// The M nearest neighbours of every point as indices only (SPEC B.1): the table that the
+// The M nearest neighbours of every point as indices only (method.md B.1): the table that the
 // estimation stages share. 4 bytes per neighbour, half of KdTree's knn_all, which also keeps the
 // distances (at 1M points and M = 30 that is 120 MB instead of 240 MB).
 #include <cloudcurves/core/progress.h>

@@ -1,7 +1,7 @@
 #pragma once
 // How noisy a scan is, relative to its own sampling: the typical distance of the points from a
 // smooth surface through their neighbourhood, in spacings. A clean sampling gives about 0 (a
-// crease or a corner only where it is), a scanner's noise of one spacing about 1. Smoothing (SPEC B.3) is for
+// crease or a corner only where it is), a scanner's noise of one spacing about 1. Smoothing (method.md B.3) is for
 // noise, and blurs every crease by a few spacings, so the pipeline smooths only as much as this
 // asks for.
 #include <cloudcurves/estimate/neighbours.h>

@@ -1,5 +1,5 @@
 #pragma once
-// Normals by principal component analysis (SPEC B.1): at each point, the eigenvector of the
+// Normals by principal component analysis (method.md B.1): at each point, the eigenvector of the
 // smallest eigenvalue of the covariance of the point and its neighbours; optionally refined by a
 // local quadric fit. The sign is whatever the solver gives (deterministic, not oriented): see
 // orientation.h.
@@ -37,13 +37,13 @@ struct LocalPlane {
 LocalPlane fit_local_plane(const Vec3f* points, const std::uint32_t* indices, std::size_t count);
 
 enum class NormalMethod {
-  pca,      // SPEC B.1 as written
+  pca,      // method.md B.1 as written
   quadric,  // PCA, then the normal at p of the least-squares quadric
             //   w = c0 + a u + b v + A/2 u^2 + B u v + C/2 v^2
             // over the same points in the PCA frame (a degree-2 jet, Cazals & Pouget 2005):
             // (-a, -b, 1) normalised. PCA tilts by about curvature x the neighbourhood's
             // asymmetry (0.3 degrees on average for 30 neighbours on a sphere sampled at 20k
-            // points); the quadric's normal is ~100x closer there, which the cubic fit of SPEC B.4
+            // points); the quadric's normal is ~100x closer there, which the cubic fit of method.md B.4
             // needs (see docs/curvature.md). Falls back to PCA where the 6 x 6 system is singular.
 };
 

@@ -1,5 +1,5 @@
 #pragma once
-// Consistent normal orientation (SPEC B.1): the sign of curvature tells ridges from valleys, so
+// Consistent normal orientation (method.md B.1): the sign of curvature tells ridges from valleys, so
 // every normal must point out of the object. Propagation over the neighbour graph in the order of
 // a minimum spanning tree (Hoppe et al. 1992), then one sign per region, decided by rays
 // (visibility, the default) or by the paper's rule of one flip per connected component.

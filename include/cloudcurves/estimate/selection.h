@@ -1,5 +1,5 @@
 #pragma once
-// Neighbour selection by the angle criterion (Linsen 2001, SPEC B.2): of a point's M nearest
+// Neighbour selection by the angle criterion (Linsen 2001, method.md B.2): of a point's M nearest
 // neighbours, keep those that surround it, so that fits and smoothing are not pulled to one side
 // where the sampling is uneven. The kept neighbours are stored in compressed rows (CSR).
 #include <cloudcurves/core/cloud.h>
@@ -15,7 +15,7 @@ namespace cloudcurves {
 struct KeptNeighbours {
   std::vector<std::uint64_t> offsets;  // size() + 1 entries; offsets[0] = 0
   std::vector<std::uint32_t> indices;  // point i keeps indices[offsets[i] .. offsets[i + 1]), nearest first
-  std::vector<float> spacing;          // s_p of SPEC B.2/B.6: distance from point i to its farthest
+  std::vector<float> spacing;          // s_p of method.md B.2/B.6: distance from point i to its farthest
                                        // kept neighbour (cloud units); 0 when none is kept
   std::size_t size() const { return offsets.empty() ? 0 : offsets.size() - 1; }
   std::size_t count(std::size_t i) const { return static_cast<std::size_t>(offsets[i + 1] - offsets[i]); }

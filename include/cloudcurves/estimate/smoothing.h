@@ -1,5 +1,5 @@
 #pragma once
-// Smoothing of the cloud before curvature estimation (SPEC B.3): Gaussian-weighted Laplacian
+// Smoothing of the cloud before curvature estimation (method.md B.3): Gaussian-weighted Laplacian
 // smoothing over the kept neighbours, and Taubin's lambda|mu variant, which does not shrink.
 #include <cloudcurves/core/cloud.h>
 #include <cloudcurves/core/progress.h>
@@ -15,7 +15,7 @@ enum class SmoothingMethod {
 };
 
 struct SmoothingOptions {
-  int iterations = 5;         // SPEC B.3 (the paper's 5); 0: no smoothing. Taubin: lambda|mu pairs
+  int iterations = 5;         // method.md B.3 (the paper's 5); 0: no smoothing. Taubin: lambda|mu pairs
   SmoothingMethod method = SmoothingMethod::gaussian;
   double lambda = 0.5;        // step towards the weighted mean of the kept neighbours, 0 < lambda < 1
   double mu = -0.53;          // Taubin's inflating step: mu < -lambda (pass band k = 1/lambda + 1/mu

@@ -1,5 +1,5 @@
 #pragma once
-// The files of `cloudcurves features` (issue contract): ridges.obj and valleys.obj (the smoothed
+// The files of `cloudcurves features` (a contract: scripts read them): ridges.obj and valleys.obj (the smoothed
 // lines as OBJ polylines, one `l` record each), lines.json (every line with its type, sharp flag,
 // mean curvature, points, B-spline, and the parameters used) and, on request, lines.dxf (R12 3D
 // polylines on the layers RIDGES_SHARP, RIDGES, VALLEYS_SHARP and VALLEYS). World coordinates.

@@ -1,6 +1,6 @@
 #pragma once
-// Line drawings of a stone tool in the conventions of lithic illustration (SPEC B.7, issue 5 item
-// 5): orthographic views of the faces (and optionally the sides), drawn to scale with a scale bar;
+// Line drawings of a stone tool in the conventions of lithic illustration (method.md B.7):
+// orthographic views of the faces (and optionally the sides), drawn to scale with a scale bar;
 // the tool's outline and the sharp lines (scar outlines, sharp edges) thick, the other lines thin,
 // black on white. The analysis style colours ridges blue and valleys red over a light shaded
 // rendering of the points. See docs/illustration.md for the conventions and how it works.

@@ -1,6 +1,6 @@
 #pragma once
 // Feature lines grown along each point's own line direction, so that they do not depend on the
-// pose of the cloud (the paper's Algorithm 1, SPEC B.6, slices along fixed world axes): the
+// pose of the cloud (the paper's Algorithm 1, method.md B.6, slices along fixed world axes): the
 // potential feature points are first thinned to the crest of their band, then every crest point
 // is joined to the nearest crest point ahead of it and behind it along its line direction, and
 // the lines are moved across onto the crease between the samples.
@@ -18,7 +18,7 @@ struct CrestOptions {
   double suppress_radius = 0;    // a crest point is the strongest of the points across its line
                                  // within this distance (> 0)
   double max_angle_deg = 60;     // a link needs the two line directions within this angle
-                                 // (SPEC B.6: pi/3)
+                                 // (method.md B.6: pi/3)
   double max_link = 0;           // the farthest a link may reach (> 0); r_p = s_p + d (eq. 5)
                                  // is used when shorter
 };

@@ -1,5 +1,5 @@
 #pragma once
-// A network of feature lines as a graph on cloud points (SPEC B.6-B.8): vertices are point
+// A network of feature lines as a graph on cloud points (method.md B.6-B.8): vertices are point
 // indices, edges the segments that line growing added. Cleaning (merging near-duplicate paths,
 // removing short cycles, short branches and short lines) and splitting into branches between
 // junctions work on it.
@@ -54,7 +54,7 @@ void merge_close_junctions(FeatureGraph& graph, const std::vector<Vec3f>& positi
                            const std::vector<float>& strength, double max_length);
 
 // Removes, repeatedly, branches from a free end to a junction shorter than `min_branch`, then
-// connected components shorter (in total edge length) than `min_line` (SPEC B.6, last step).
+// connected components shorter (in total edge length) than `min_line` (method.md B.6, last step).
 // With `strength`, a shorter component is kept when it is at least `min_strong_line` long and
 // its mean |strength| over its edges' ends is at least `strong`: a real short crease (a small
 // facet, a notch) is strong and isolated, where the debris that pruning is for is weak.

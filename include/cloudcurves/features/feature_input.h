@@ -1,5 +1,5 @@
 #pragma once
-// What feature-line extraction (SPEC B.5-B.8) reads per point: views of arrays with one entry per
+// What feature-line extraction (method.md B.5-B.8) reads per point: views of arrays with one entry per
 // cloud point, in the cloud's order, as estimate_curvature produces them (see
 // feature_input_from). Views, not copies: the arrays must outlive every call that takes them.
 #include <cloudcurves/core/cloud.h>
@@ -17,13 +17,13 @@ struct FeatureInput {
   const float* k2 = nullptr;         // NaN where the estimate failed (such points are never features)
   const Vec3f* d1 = nullptr;         // unit principal directions of k1 and k2
   const Vec3f* d2 = nullptr;
-  const float* reach = nullptr;      // s_p of SPEC B.2: distance to the farthest kept neighbour
+  const float* reach = nullptr;      // s_p of method.md B.2: distance to the farthest kept neighbour
 };
 
 // Throws Error naming `function` when a pointer is null while size > 0.
 void validate(const FeatureInput& input, const char* function);
 
-// The curvature that decides ridge or valley (SPEC B.5): the principal curvature of larger
+// The curvature that decides ridge or valley (method.md B.5): the principal curvature of larger
 // magnitude, signed. NaN if either is NaN.
 inline float feature_curvature(float k1, float k2) {
   return (k1 != k1 || k2 != k2) ? k1 + k2 : (k1 >= -k2 ? k1 : k2);

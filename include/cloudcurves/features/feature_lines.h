@@ -1,5 +1,5 @@
 #pragma once
-// Feature lines for illustration, end to end (SPEC B.5-B.8): potential feature points, directional
+// Feature lines for illustration, end to end (method.md B.5-B.8): potential feature points, directional
 // growing, cleaning, closing open ends, sharp edges, junctions, B-spline smoothing.
 #include <cloudcurves/core/progress.h>
 #include <cloudcurves/features/feature_graph.h>
@@ -15,29 +15,29 @@
 namespace cloudcurves {
 
 enum class JunctionRule {
-  split,     // SPEC B.8 as written: every junction ends every branch
+  split,     // method.md B.8 as written: every junction ends every branch
   continue_  // beyond the paper (B.7.3): at a junction the two branches that continue each other
              // (within junction_angle_deg of a straight line) are one line, drawn smooth through
              // it, as the outline of the scar removed last; the third ends on it
 };
 
 struct FeatureLineOptions {
-  double sigma = 0;                  // SPEC B.5 threshold, 1/length, on the strength; 0: automatic
+  double sigma = 0;                  // method.md B.5 threshold, 1/length, on the strength; 0: automatic
                                      // (see automatic_sigma)
   AutomaticSigmaOptions automatic;
   bool prominence = true;            // strength = curvature above its surroundings
-                                     // (feature_prominence); false: kappa itself (SPEC B.5)
+                                     // (feature_prominence); false: kappa itself (method.md B.5)
   ProminenceOptions ring;
   std::string axes = "local";        // local: grow along each point's own line direction from
                                      // the crest points (crest_lines.h), independent of the pose;
-                                     // letters of xyz: SPEC B.6's slabs along those world axes
+                                     // letters of xyz: method.md B.6's slabs along those world axes
                                      // (the paper: xy, its tools were thin)
-  double slice_spacings = 2;         // d = this x the spacing (SPEC B.6)
-  double max_axis_angle_deg = 60;    // SPEC B.6: pi/3
+  double slice_spacings = 2;         // d = this x the spacing (method.md B.6)
+  double max_axis_angle_deg = 60;    // method.md B.6: pi/3
   double crest_radius_slices = 3;    // local: a crest point is the strongest across its line
                                      // within this x d; so is the placement's window
   double max_link_slices = 4;        // local: the longest link, x d (r_p = s_p + d when shorter)
-  double min_line_spacings = 10;     // lines shorter than this x spacing are removed (SPEC B.6),
+  double min_line_spacings = 10;     // lines shorter than this x spacing are removed (method.md B.6),
   double min_line_fraction = 0;      // or than this fraction of the bounding-box diagonal (0: off;
                                      // the diagonal is not robust to stray points)
   double min_branch_spacings = 10;   // branches from a free end to a junction shorter than this
@@ -48,25 +48,25 @@ struct FeatureLineOptions {
   double min_cycle_slices = 20;      // cycles shorter than this x d are broken (ladders between
                                      // parallel paths); scar outlines are far longer
   double junction_merge_slices = 5;  // junctions joined by a link shorter than this x d are one
-  bool close_open_ends = true;       // SPEC B.7.1
+  bool close_open_ends = true;       // method.md B.7.1
   double close_step_slices = 1;      // step along the end tangent: this x d
   double close_max_slices = 20;      // give up after extending this far (x d); the end stays open
   double close_min_sigma = 0.3;      // the steps must bend the line's way by this x sigma (0: off),
   double close_max_weak_slices = 4;  // but for gaps of at most this x d: a short break in a crease
                                      // is bridged, a run out over a face is not
   bool place_on_crease = true;       // local: move lines across onto the crease between samples
-  double sharp = 0;                  // SPEC B.7.2 threshold on K(l), 1/length; 0: sharp_factor x sigma
+  double sharp = 0;                  // method.md B.7.2 threshold on K(l), 1/length; 0: sharp_factor x sigma
   double sharp_factor = 3;
   JunctionRule junctions = JunctionRule::continue_;
   double junction_angle_deg = 35;    // how far from straight two continuing branches may bend
-  double points_per_control = 4;     // SPEC B.8: line points per B-spline control point
+  double points_per_control = 4;     // method.md B.8: line points per B-spline control point
 };
 
 struct FeatureLine {
   FeatureType type = FeatureType::ridge;
   bool sharp = false;                 // K(l) above the sharp threshold: drawn thick
   bool closed = false;                // a loop
-  double mean_curvature = 0;          // K(l) of SPEC B.7.2: mean |strength| over the line's points
+  double mean_curvature = 0;          // K(l) of method.md B.7.2: mean |strength| over the line's points
   std::vector<std::uint32_t> points;  // cloud point indices, in order (extensions included)
   std::vector<Vec3d> polyline;        // the smoothed line, evaluated (local frame)
   BSplineCurve spline;                // cubic least-squares fit, ends interpolated (local frame)
@@ -80,7 +80,7 @@ struct FeatureLineReport {
   std::size_t estimated_points = 0;    // points with a curvature estimate (0: collinear or degenerate)
   std::size_t ridge_points = 0, valley_points = 0;
   std::size_t ridge_crests = 0, valley_crests = 0;  // local growing: the crest points linked
-  std::size_t closed_ends = 0, open_ends = 0;  // SPEC B.7.1 results
+  std::size_t closed_ends = 0, open_ends = 0;  // method.md B.7.1 results
   std::size_t junctions = 0, continued_junctions = 0;
   double seconds_growing = 0, seconds_cleaning = 0, seconds_modification = 0, seconds_smoothing = 0;
 };
@@ -90,7 +90,7 @@ struct FeatureLines {
   FeatureLineReport report;
 };
 
-// Runs SPEC B.5-B.8 on per-point estimates. `tree` is over the cloud whose points are
+// Runs method.md B.5-B.8 on per-point estimates. `tree` is over the cloud whose points are
 // input.positions (its nearest points snap the closing extensions); `spacing` is its median
 // spacing (median_spacing: every length default is a multiple of it). An empty result (a plane, a sphere) is valid.
 // Parallel where it pays; the result does not depend on the thread count. Throws Error for bad

@@ -1,5 +1,5 @@
 #pragma once
-// Feature lines from a cloud, end to end (SPEC B.1-B.8): stray points left out, the spacing, the
+// Feature lines from a cloud, end to end (method.md B.1-B.8): stray points left out, the spacing, the
 // per-point estimates and the lines. The front ends (CLI, server, benches) call this and only
 // parse, call and print. The estimates are the slow part and depend only on the
 // CurvatureOptions, so the pipeline keeps them while those stay the same.

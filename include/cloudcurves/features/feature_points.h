@@ -1,5 +1,5 @@
 #pragma once
-// Potential feature points (SPEC B.5), the strength they are ranked by, and the choice of the
+// Potential feature points (method.md B.5), the strength they are ranked by, and the choice of the
 // threshold sigma.
 #include <cloudcurves/features/feature_input.h>
 #include <cloudcurves/index/kdtree.h>
@@ -10,7 +10,7 @@
 namespace cloudcurves {
 
 // Indices of the ridge points (kappa > sigma) or valley points (kappa < -sigma), ascending, where
-// kappa = feature_curvature(k1, k2) (SPEC B.5 as written). Throws Error for a sigma that is not
+// kappa = feature_curvature(k1, k2) (method.md B.5 as written). Throws Error for a sigma that is not
 // positive and finite.
 std::vector<std::uint32_t> feature_points(const FeatureInput& input, FeatureType type, double sigma);
 // The same on any signed per-point strength (positive: ridge, negative: valley, NaN: never).

@@ -1,5 +1,5 @@
 #pragma once
-// Closing open line ends (SPEC B.7.1): so that flake scars become closed regions, each free end
+// Closing open line ends (method.md B.7.1): so that flake scars become closed regions, each free end
 // is extended along the tangent of a cubic Bezier fitted to its last points, step by step, each
 // step snapped to the nearest cloud point, until the sphere of radius r_p = s_p + d (eq. 5) around
 // the new point holds a point of another line, which it joins.

@@ -1,5 +1,5 @@
 #pragma once
-// Feature lines by directional growing (SPEC B.6, the paper's Algorithm 1): the cloud is cut into
+// Feature lines by directional growing (method.md B.6, the paper's Algorithm 1): the cloud is cut into
 // slabs along an axis and lines grow slab by slab from the potential feature points of one type.
 #include <cloudcurves/core/progress.h>
 #include <cloudcurves/features/feature_graph.h>
@@ -13,11 +13,11 @@ namespace cloudcurves {
 
 struct LineGrowingOptions {
   double slice = 0;                 // d, slab thickness (cloud units, > 0); the pipeline's default is
-                                    // 2 x the mean spacing (SPEC B.6)
+                                    // 2 x the mean spacing (method.md B.6)
   double cluster_distance = 0;      // single-linkage distance that groups a slab's feature points
                                     // into clusters; 0: the slab thickness d
   double max_axis_angle_deg = 60;   // a segment is added only if the new point's line direction is
-                                    // within this angle of the axis (SPEC B.6: pi/3)
+                                    // within this angle of the axis (method.md B.6: pi/3)
 };
 
 // One pass of Algorithm 1 along `axis` (unit; +axis or -axis as given): the segments it adds, as

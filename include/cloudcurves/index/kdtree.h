@@ -72,7 +72,7 @@ struct NeighbourTable {
 };
 
 struct KnnAllOptions {
-  std::size_t k = 30;          // neighbours per point (M of SPEC B.1)
+  std::size_t k = 30;          // neighbours per point (M of method.md B.1)
   bool include_self = false;   // false: the query point itself is left out of its row
 };
 

@@ -1,5 +1,5 @@
 #pragma once
-// Projection directions from the screen (SPEC A.4, the paper's eq. 10): a clicked pixel is
+// Projection directions from the screen (method.md A.4, the paper's eq. 10): a clicked pixel is
 // unprojected through the inverse of (projection x view) onto the near and far clipping planes.
 //
 // Conventions:

@@ -2,7 +2,7 @@
 // A k-d hierarchy over a cloud whose nodes carry aggregated moments (count, centroid, central
 // second moments, bounding box and radius), so that sums of a smooth weight over many far points
 // can be evaluated in bulk (Barnes-Hut style). It is what makes the first PointProjection
-// iteration (SPEC A.3), which touches every point, cost far less than O(N).
+// iteration (method.md A.3), which touches every point, cost far less than O(N).
 //
 // The tree copies the points (in its own spatial order), so it does not depend on the cloud
 // after construction. All coordinates are in the cloud's local frame.

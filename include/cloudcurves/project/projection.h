@@ -1,5 +1,5 @@
 #pragma once
-// Directed projection of a vertex <p, n> onto a cloud: the paper's PointProjection (SPEC A.1-A.3)
+// Directed projection of a vertex <p, n> onto a cloud: the paper's PointProjection (method.md A.1-A.3)
 // with a fast path that gives the paper's answer, and a robust method beyond the paper. All
 // points and rays are in the cloud's local frame (world = cloud.origin + local; convert rays with
 // world_to_local of ray.h). See docs/projection.md for the acceleration, its tolerance, the miss
@@ -18,7 +18,7 @@
 namespace cloudcurves {
 
 enum class ProjectionMethod {
-  paper,   // SPEC A.3 exactly: eq. 9 weights with length scale h, shrinking sub-cloud
+  paper,   // method.md A.3 exactly: eq. 9 weights with length scale h, shrinking sub-cloud
   robust,  // start where the line, nearest the vertex in either direction, comes within the miss
            // distance of a point; then intersect it with a local quadric fit of the points around
            // the estimate, to a fixed point (LocalFitOptions). Far more accurate on thin and thick
@@ -66,7 +66,7 @@ struct ProjectionResult {
   ProjectionStatus status = ProjectionStatus::miss;
 };
 
-// SPEC A.2, eq. 9 with length scale h: the weight of cloud point `point` for the vertex
+// method.md A.2, eq. 9 with length scale h: the weight of cloud point `point` for the vertex
 // <p, n>, 1 / (1 + (|point - p|^2 + |(point - p) x n|^2) / h^2), in (0, 1]. `unit_n` must be unit
 // (not checked: this is the inner loop); h > 0 (not checked).
 double projection_weight(const Vec3d& point, const Vec3d& p, const Vec3d& unit_n, double h);
@@ -77,7 +77,7 @@ struct DirectedProjection {
   double c0 = 0;                // sum of the weights (eq. 4)
 };
 
-// SPEC A.1, eqs. 3-4: the point of the line <vertex.origin, vertex.direction> minimising
+// method.md A.1, eqs. 3-4: the point of the line <vertex.origin, vertex.direction> minimising
 // sum_m w_m |pp - p_m|^2, i.e. the orthogonal projection of the weighted centroid onto the line.
 // The direction need not be unit (it is normalised). Throws Error for a zero or non-finite
 // direction or origin, a size mismatch, a negative or non-finite weight, or weights summing to 0.
@@ -122,7 +122,7 @@ class ProjectionContext {
   double spacing_ = 0;
 };
 
-// Projects the vertex <ray.origin, ray.direction> onto the cloud (SPEC A.3 for method paper;
+// Projects the vertex <ray.origin, ray.direction> onto the cloud (method.md A.3 for method paper;
 // see ProjectionMethod for robust). The direction need not be unit: it is normalised. Throws
 // Error (naming the argument) for a zero or non-finite direction, a non-finite origin or bad
 // options; numerical outcomes (miss, iteration cap) are reported in status.

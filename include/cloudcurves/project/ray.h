@@ -1,6 +1,6 @@
 #pragma once
-// A ray: the vertex <p, n> of SPEC A.1 (a point and a projection direction), also what a camera
-// click unprojects to (SPEC A.4).
+// A ray: the vertex <p, n> of method.md A.1 (a point and a projection direction), also what a camera
+// click unprojects to (method.md A.4).
 #include <cloudcurves/core/cloud.h>
 
 namespace cloudcurves {

@@ -1,5 +1,5 @@
 #pragma once
-// The paper's test surface (SPEC A.3): a bicubic B-spline patch with clamped uniform knots, with
+// The paper's test surface (method.md A.3): a bicubic B-spline patch with clamped uniform knots, with
 // its exact geometry (point, derivatives, normal, curvature, ray intersection, closest point) as
 // the ground truth for projection error R and curvature tests.
 #include <cloudcurves/core/cloud.h>
@@ -95,7 +95,7 @@ class BSplinePatch {
   std::vector<Vec3d> grid_points_;  // (grid_ * 4 + 1)^2 points, row-major in v
 };
 
-// The SPEC A.3 test surface: 7 x 5 control points, a doubly curved shoe-upper-like sheet whose
+// The method.md A.3 test surface: 7 x 5 control points, a doubly curved shoe-upper-like sheet whose
 // surface bounding box is exactly [0, 246] x [0, 38] x [0, 102] mm (x along u, z along v).
 const BSplinePatch& paper_test_surface();
 

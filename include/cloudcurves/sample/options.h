@@ -7,14 +7,14 @@ namespace cloudcurves::sample {
 
 // The distribution of d in SampleOptions' noise * d.
 enum class NoiseModel {
-  uniform,   // d uniform in [-1, 1): SPEC A.3's thick cloud, |offset| <= noise
+  uniform,   // d uniform in [-1, 1): method.md A.3's thick cloud, |offset| <= noise
   gaussian,  // d standard normal: noise is the standard deviation (a scanner-like error)
 };
 
 struct SampleOptions {
   std::size_t points = 100000;  // exactly this many points
   std::uint64_t seed = 1;       // same seed, same bytes (on any thread count)
-  double noise = 0;             // thick cloud (SPEC A.3): each point moves along the exact surface
+  double noise = 0;             // thick cloud (method.md A.3): each point moves along the exact surface
                                 // normal by noise * d, d uniform in [-1, 1) (cloud units, mm)
   bool normals = false;         // store the exact outward unit normals (of the unmoved point)
   NoiseModel noise_model = NoiseModel::uniform;  // or d standard normal (noise = its sigma); last,

@@ -1,5 +1,5 @@
 #pragma once
-// Adaptive discretisation of a curve into a polyline (SPEC A.7's node set): recursive
+// Adaptive discretisation of a curve into a polyline (method.md A.7's node set): recursive
 // subdivision of the parameter domain until every piece is flat within a chord tolerance, turns
 // little and is not too long. Every knot span is cut into a few pieces before any test, so no
 // loop or cusp inside a span can hide between two test points.

@@ -2,7 +2,7 @@
 // Least-squares curve approximation with the end points interpolated (Piegl & Tiller, The NURBS
 // Book, 9.4.1, algorithm A9.7): the clamped B-spline with a given number of control points that
 // minimises sum_k |Q_k - C(u_k)|^2 over the interior points while C(u_0) = Q_0 and C(u_m) = Q_m
-// exactly. For smoothing extracted feature lines (SPEC B.8): branches stay joined at their ends.
+// exactly. For smoothing extracted feature lines (method.md B.8): branches stay joined at their ends.
 #include <cloudcurves/core/cloud.h>
 #include <cloudcurves/spline/bspline.h>
 

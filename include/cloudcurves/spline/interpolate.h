@@ -1,7 +1,7 @@
 #pragma once
 // Global curve interpolation (Piegl & Tiller, The NURBS Book, 9.2.1, algorithm A9.1): the clamped
 // B-spline of degree p through points Q_0..Q_n at chord-length parameters, with averaged knots.
-// Used for the digital curves of SPEC A.7 (the design vertices and their projection directions)
+// Used for the digital curves of method.md A.7 (the design vertices and their projection directions)
 // and for writing drawn polylines as true splines.
 #include <cloudcurves/core/cloud.h>
 #include <cloudcurves/spline/bspline.h>

@@ -1,4 +1,4 @@
-// The feature-line panel (SPEC Part B): parameters -> POST /api/features starts a job (the newest
+// The feature-line panel (method.md Part B): parameters -> POST /api/features starts a job (the newest
 // replaces the one running) -> its progress is polled -> its ridge and valley lines are drawn.
 // Servers built without Part B answer 501, and the panel says so and stays disabled.
 import { api, ApiError } from './api.js';

@@ -1,5 +1,5 @@
 // The page of `cloudcurves serve`: loads the cloud, lets the designer draw curves on it (clicks
-// are camera rays projected by the server, SPEC A.4), tune them, export them, and keeps the design
+// are camera rays projected by the server, method.md A.4), tune them, export them, and keeps the design
 // in the server and in localStorage. See docs/web.md.
 import { api, ApiError, binary, LatestWins, request } from './api.js';
 import { Viewer, CURVE_COLOURS } from './viewer.js';

@@ -1,5 +1,5 @@
 // The 3D view: the cloud as THREE.Points, curves as fat lines, design vertices as screen-sized
-// handles, feature lines; orbit/pan/zoom; camera rays for clicks (SPEC A.4).
+// handles, feature lines; orbit/pan/zoom; camera rays for clicks (method.md A.4).
 //
 // Frames: the server's point buffer is in the cloud's local frame (world = origin + local, float32)
 // and the scene is drawn in it; every API call is in world coordinates. viewMatrixWorld() gives the

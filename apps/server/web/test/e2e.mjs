@@ -131,7 +131,7 @@ async function openPage() {
 
 before(async () => {
   const cloudFile = join(scratch, 'last.ply');
-  // A scan-like last: 0.3 mm of noise along the normals, so plain projections wrinkle (SPEC A.6).
+  // A scan-like last: 0.3 mm of noise along the normals, so plain projections wrinkle (method.md A.6).
   execFileSync(cli, ['sample', 'last', '-n', '100000', '--noise', '0.3', '-o', cloudFile, '-q']);
   server = spawn(cli, ['serve', cloudFile, '--port', '0', '-q'], { stdio: ['ignore', 'pipe', 'inherit'] });
   printed = await new Promise((resolveUrl, reject) => {
