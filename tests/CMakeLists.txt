@@ -60,3 +60,17 @@ if(TARGET cloudcurves_cli)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/external/features_in_other_tools.sh $<TARGET_FILE:cloudcurves_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(External.FeaturesInOtherTools PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
+
+# The repository's account of the method (docs/method.md) holds every section the code cites, no
+# file names a path outside the repository or an issue number, and the docs' relative links
+# resolve (tests/docs_check.py, standard library only). It needs nothing built: configure, then
+# `ctest -R Docs`.
+find_program(CLOUDCURVES_PYTHON3 python3)
+if(CLOUDCURVES_PYTHON3)
+  add_test(NAME Docs.MethodAndCitations
+           COMMAND ${CLOUDCURVES_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs_check.py ${PROJECT_SOURCE_DIR})
+else()
+  add_test(NAME Docs.MethodAndCitations
+           COMMAND sh -c "echo 'Docs.MethodAndCitations SKIPPED: python3 not found'; [ -z \"$CI\" ] && exit 77; exit 1")
+endif()
+set_tests_properties(Docs.MethodAndCitations PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
