@@ -215,6 +215,70 @@ TEST(CylinderLines, ACylinderAloneGivesNoLines) {
     for (const Vec3d& p : line) EXPECT_GT(std::abs(p.z()), 15 - 3 * r.spacing) << p.transpose();
 }
 
+namespace {
+
+// A regular prism of `sides` flat sides round the z axis (radius `radius` to the corners),
+// z in [-half_height, half_height], caps fanned from the axis.
+TriangleMesh prism_mesh(int sides, double radius = 20, double half_height = 15) {
+  TriangleMesh m;
+  const auto n = static_cast<std::uint32_t>(sides);
+  for (double z : {-half_height, half_height})
+    for (int k = 0; k < sides; ++k)
+      m.vertices.emplace_back(radius * std::cos(2 * M_PI * k / sides), radius * std::sin(2 * M_PI * k / sides), z);
+  m.vertices.emplace_back(0, 0, -half_height);
+  m.vertices.emplace_back(0, 0, half_height);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    const std::uint32_t k1 = (k + 1) % n;
+    m.triangles.push_back({k, k1, n + k1});
+    m.triangles.push_back({k, n + k1, n + k});
+    m.triangles.push_back({2 * n + 1, n + k, n + k1});
+    m.triangles.push_back({2 * n, k1, k});
+  }
+  return m;
+}
+
+}  // namespace
+
+TEST(CylinderLines, AFacetedCylinderGivesOnlyItsRims) {
+  // A cylinder exported as 24 flat facets, 15 degrees apart: every facet edge is a crease to the
+  // estimates, and without the facet rule each one is drawn (parallel stripes round the side).
+  const Cloud cloud = sampled_mesh(prism_mesh(24), 60000, 11);
+  FeatureLineOptions off;
+  off.facet_stripes.max_turn_deg = 0;
+  const auto side_points = [](const Extraction& r) {
+    std::size_t n = 0;
+    for (const auto& line : test::polylines(r.lines, r.origin))
+      for (const Vec3d& p : line) n += std::abs(p.z()) < 15 - 3 * r.spacing;
+    return n;
+  };
+  const Extraction stripes = extract(cloud, off);
+  const std::size_t before = side_points(stripes);
+  ASSERT_GT(before, 1000u);  // the stripes are there to be removed (measured 1600)
+  const Extraction r = extract(cloud);
+  EXPECT_LT(side_points(r), before / 10) << before;  // a few short stubs where a stripe meets a rim
+  EXPECT_GT(r.lines.report.facet_stripes, 12u);
+  // The rims (90 degrees) stay: each within 1.5 spacings of a line along 90% of its length.
+  const std::vector<test::Crease> rims = test::mesh_creases(prism_mesh(24), 30);
+  const double step = 0.25 * r.spacing;
+  const test::RidgeScore s = test::ridge_recall_precision(test::densified(test::polylines(r.lines, r.origin), step),
+                                                          test::densified(test::crease_polylines(rims, -1), step),
+                                                          1.5 * r.spacing);
+  EXPECT_GE(s.recall, 0.9) << s.recall;
+}
+
+TEST(CylinderLines, AHexagonalPrismKeepsItsSideEdges) {
+  // Six sides: 60 degrees per edge is a crease, not a facet of something round.
+  const TriangleMesh prism = prism_mesh(6);
+  const Extraction r = extract(sampled_mesh(prism, 60000, 12));
+  EXPECT_EQ(r.lines.report.facet_stripes, 0u);
+  const double step = 0.25 * r.spacing;
+  const test::RidgeScore s =
+      test::ridge_recall_precision(test::densified(test::polylines(r.lines, r.origin), step),
+                                   test::densified(test::crease_polylines(test::mesh_creases(prism), -1), step), 1.5 * r.spacing);
+  EXPECT_GE(s.recall, 0.9) << s.recall;
+  EXPECT_GE(s.precision, 0.9) << s.precision;
+}
+
 TEST(ThinShapes, LensNormalsPointOutOnBothFaces) {
   const Cloud lens = sampled_mesh(lens_mesh(), 60000, 10, /*normals=*/true);
   Cloud c = lens;

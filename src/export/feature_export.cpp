@@ -54,6 +54,7 @@ std::string feature_lines_json(const Cloud& cloud, const FeatureLines& lines, co
                     {"junctions", r.junctions},
                     {"continued_junctions", r.continued_junctions},
                     {"closed_ends", r.closed_ends},
+                    {"facet_stripes", r.facet_stripes},
                     {"open_ends", r.open_ends}};
   if (r.automatic_sigma)
     root["report"]["sigma_rule"] = {{"median", r.sigma_choice.median},

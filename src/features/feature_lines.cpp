@@ -2,6 +2,8 @@
 // assembled from branches (with the junction rule), classified sharp or not, and smoothed.
 #include <cloudcurves/features/feature_lines.h>
 
+#include <cloudcurves/features/facet_stripes.h>
+
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/features/line_closing.h>
 #include <cloudcurves/spline/fit.h>
@@ -220,6 +222,7 @@ void validate(const FeatureLineOptions& o, const char* function) {
   check(o.points_per_control >= 1 && finite(o.points_per_control), "points_per_control", o.points_per_control, "must be >= 1");
   check(o.ring.inner_spacings >= 0 && o.ring.outer_spacings > o.ring.inner_spacings && o.ring.outer_spacings <= 50,
         "ring.outer_spacings", o.ring.outer_spacings, "must exceed ring.inner_spacings >= 0 and be at most 50");
+  validate(o.facet_stripes, function);
   if (o.axes == "local") return;
   if (o.axes.empty()) throw Error(f + ": axes is empty (expected local, or letters of xyz)");
   for (char c : o.axes)
@@ -342,7 +345,20 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
 
     t0 = std::chrono::steady_clock::now();
     report(progress, "smoothing", base + 0.4);
-    const std::vector<Chain> chains = assemble(graph, positions, o, rep.slice, rep);
+    std::vector<Chain> chains = assemble(graph, positions, o, rep.slice, rep);
+    if (local && o.facet_stripes.max_turn_deg > 0 && chains.size() >= 3) {
+      std::vector<std::vector<std::uint32_t>> lines;
+      for (const Chain& c : chains) lines.push_back(c.points);
+      const std::vector<bool> facet = facet_stripes(input, tree, spacing, lines, o.facet_stripes);
+      std::size_t kept = 0;
+      for (std::size_t c = 0; c < chains.size(); ++c)
+        if (!facet[c]) {
+          if (kept != c) chains[kept] = std::move(chains[c]);
+          ++kept;
+        }
+      rep.facet_stripes += chains.size() - kept;
+      chains.resize(kept);
+    }
     // Where each line point is drawn: on the crease between the samples (local), or on the
     // sample itself (the paper). One call for all lines of the type, so that the feature points'
     // tree is built once.

@@ -4,6 +4,7 @@
 #include <cloudcurves/core/progress.h>
 #include <cloudcurves/features/feature_graph.h>
 #include <cloudcurves/features/crest_lines.h>
+#include <cloudcurves/features/facet_stripes.h>
 #include <cloudcurves/features/feature_points.h>
 #include <cloudcurves/features/line_growing.h>
 #include <cloudcurves/index/kdtree.h>
@@ -55,6 +56,8 @@ struct FeatureLineOptions {
   double close_max_weak_slices = 4;  // but for gaps of at most this x d: a short break in a crease
                                      // is bridged, a run out over a face is not
   bool place_on_crease = true;       // local: move lines across onto the crease between samples
+  FacetStripeOptions facet_stripes;  // local: the facet edges of a tessellated curved surface go
+                                     // (facet_stripes.h); max_turn_deg 0 keeps them
   double sharp = 0;                  // method.md B.7.2 threshold on K(l), 1/length; 0: sharp_factor x sigma
   double sharp_factor = 3;
   JunctionRule junctions = JunctionRule::continue_;
@@ -81,6 +84,7 @@ struct FeatureLineReport {
   std::size_t ridge_points = 0, valley_points = 0;
   std::size_t ridge_crests = 0, valley_crests = 0;  // local growing: the crest points linked
   std::size_t closed_ends = 0, open_ends = 0;  // method.md B.7.1 results
+  std::size_t facet_stripes = 0;       // lines left out as facet edges (facet_stripes.h)
   std::size_t junctions = 0, continued_junctions = 0;
   double seconds_growing = 0, seconds_cleaning = 0, seconds_modification = 0, seconds_smoothing = 0;
 };
