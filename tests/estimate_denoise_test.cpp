@@ -128,6 +128,42 @@ TEST(DenoiseOnPlanes, TakesNoiseOffABoxAndKeepsItsEdgesSharp) {
   EXPECT_LT(std::sqrt(edge_after / edges), 0.6 * sigma) << after_rms / sigma;
 }
 
+TEST(DenoiseOnPlanes, KeepsBothFacesOfASheetThinnerThanItsDisc) {
+  // A slab 5 noise widths thick under noise of one spacing, denoised over a disc of 8: the disc
+  // holds points of both faces. A plane started at the disc's mean would lie between them and pull
+  // both faces into the middle; started at the point's own height it settles on its own face.
+  sample::SampleOptions o;
+  o.points = 60000;
+  o.seed = 10;
+  const Cloud probe = sample::sample_box(Vec3d(40, 40, 3), o);
+  const double s = clean_spacing(probe);
+  const Vec3d size(40, 40, 5 * s), half = 0.5 * size;
+  const Cloud clean = sample::sample_box(size, o);
+  const double sigma = clean_spacing(clean);
+  const Cloud noisy = with_noise(clean, sigma, 11);
+  const KdTree tree(noisy);  // in the clean cloud's order, so each point knows its face
+  DenoiseOptions d;
+  d.sigma = sigma;
+  d.min_radius = 8 * sigma;
+  const std::vector<Vec3f> moved = denoise_on_planes(tree, d);
+  double before = 0, after = 0;
+  std::size_t faces = 0;
+  for (std::size_t i = 0; i < moved.size(); ++i) {
+    const Vec3d p = noisy.origin + noisy.points[i].cast<double>(), q = noisy.origin + moved[i].cast<double>();
+    const Vec3d c = clean.origin + clean.points[i].cast<double>();
+    if (std::abs(c.x()) > half.x() - 8 * sigma || std::abs(c.y()) > half.y() - 8 * sigma) continue;  // the faces only
+    const double face = c.z() > 0 ? half.z() : -half.z();
+    before += (p.z() - face) * (p.z() - face);
+    after += (q.z() - face) * (q.z() - face);
+    ++faces;
+  }
+  ASSERT_GT(faces, 40000u);
+  EXPECT_NEAR(std::sqrt(before / faces), sigma, 0.05 * sigma);
+  // 0.6 of the noise left (0.73 when the plane starts at the disc's mean, pulled towards the
+  // other face; on a box's faces 0.43: the other face still weighs a little).
+  EXPECT_LT(std::sqrt(after / faces), 0.67 * sigma);
+}
+
 TEST(DenoiseOnPlanes, TheSameForAnyThreadCountAndPose) {
   Cloud noisy = with_noise(sphere(20000, 10), 0.2, 11);
   const KdTree tree = index_cloud(noisy);

@@ -223,6 +223,10 @@ std::vector<Vec3f> denoise_on_planes(const KdTree& tree, const DenoiseOptions& o
         const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
         centre = mean;
         normal = eig.eigenvectors().col(0);
+        // The first plane through the point's own height: where the disc holds both faces of a
+        // sheet thinner than itself, the mean lies between them and would flatten the sheet
+        // into its middle; started at the point, the weights settle on the point's own face.
+        if (round == 0) centre += (p - mean).dot(normal) * normal;
         for (std::size_t m = 0; m < pts.size(); ++m) {
           const double r = (pts[m] - centre).dot(normal);
           weight[m] = near[m] * std::exp(-r * r * residual);
