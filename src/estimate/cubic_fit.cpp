@@ -7,8 +7,8 @@
 #include <limits>
 #include <string>
 
+#include "core/huge_pages.h"
 #include "format.h"
-#include "huge_pages.h"
 #include "parallel_chunks.h"
 
 namespace cloudcurves {
@@ -196,11 +196,11 @@ PrincipalCurvatures fit_curvature(const std::vector<Vec3f>& points, const std::v
     throw Error("fit_curvature: " + std::to_string(n) + " points, " + std::to_string(normals.size()) + " normals and " +
                 std::to_string(kept.size()) + " neighbour rows");
   PrincipalCurvatures out;
-  estimate_detail::assign_large(out.k1, n);
-  estimate_detail::assign_large(out.k2, n);
-  estimate_detail::assign_large(out.d1, n, Vec3f(Vec3f::Zero()));
-  estimate_detail::assign_large(out.d2, n, Vec3f(Vec3f::Zero()));
-  estimate_detail::assign_large(out.status, n, PointStatus::ok);
+  core_detail::assign_large(out.k1, n);
+  core_detail::assign_large(out.k2, n);
+  core_detail::assign_large(out.d1, n, Vec3f(Vec3f::Zero()));
+  core_detail::assign_large(out.d2, n, Vec3f(Vec3f::Zero()));
+  core_detail::assign_large(out.status, n, PointStatus::ok);
   estimate_detail::for_chunks(n, progress, "curvature", [&](std::size_t, std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       const PointCurvature c = fit_point_curvature(points, normals, i, kept.row(i), kept.count(i), options);

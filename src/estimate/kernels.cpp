@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "huge_pages.h"
+#include "core/huge_pages.h"
 #include "parallel_chunks.h"
 
 namespace cloudcurves::estimate_detail {
@@ -166,9 +166,9 @@ std::size_t AngleSelector::select(const Vec3f* P, std::size_t i, const Vec3f& w,
 }
 
 KeptBuilder::KeptBuilder(std::size_t n, std::size_t cap) : n_(n), cap_(cap) {
-  assign_large(out_.offsets, n + 1, std::uint64_t{0});
-  assign_large(out_.spacing, n, 0.f);
-  assign_large(slab_, n * cap, 0u);
+  core_detail::assign_large(out_.offsets, n + 1, std::uint64_t{0});
+  core_detail::assign_large(out_.spacing, n, 0.f);
+  core_detail::assign_large(slab_, n * cap, 0u);
 }
 
 void KeptBuilder::add(std::size_t i, const std::uint32_t* kept, std::size_t count, float spacing) {
@@ -179,7 +179,7 @@ void KeptBuilder::add(std::size_t i, const std::uint32_t* kept, std::size_t coun
 
 KeptNeighbours KeptBuilder::finish() {
   for (std::size_t i = 0; i < n_; ++i) out_.offsets[i + 1] += out_.offsets[i];
-  assign_large(out_.indices, static_cast<std::size_t>(out_.offsets[n_]), 0u);
+  core_detail::assign_large(out_.indices, static_cast<std::size_t>(out_.offsets[n_]), 0u);
   const std::size_t n = n_;
 #pragma omp parallel for schedule(static) if (n > kChunk)
   for (std::size_t i = 0; i < n; ++i) {

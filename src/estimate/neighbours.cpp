@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "huge_pages.h"
+#include "core/huge_pages.h"
 #include "kernels.h"
 #include "parallel_chunks.h"
 
@@ -18,7 +18,7 @@ NeighbourIndices find_neighbours(const KdTree& tree, std::size_t k, const Progre
                 " points, the cloud has " + std::to_string(n));
   NeighbourIndices table;
   table.k = k;
-  estimate_detail::assign_large(table.indices, n * k, 0u);
+  core_detail::assign_large(table.indices, n * k, 0u);
   const auto& points = tree.cloud().points;
   estimate_detail::for_chunks(n, progress, "neighbours", [&](std::size_t, std::size_t begin, std::size_t end) {
     estimate_detail::KnnQuery query(k);

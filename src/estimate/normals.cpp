@@ -7,7 +7,7 @@
 #include <limits>
 #include <string>
 
-#include "huge_pages.h"
+#include "core/huge_pages.h"
 #include "kernels.h"
 #include "parallel_chunks.h"
 
@@ -140,7 +140,7 @@ std::vector<Vec3f> refine_normals(const std::vector<Vec3f>& points, const Neighb
     throw Error("refine_normals: " + std::to_string(n) + " points, " + std::to_string(neighbours.size()) +
                 " neighbour rows and " + std::to_string(frames.size()) + " frame normals");
   std::vector<Vec3f> normals;
-  estimate_detail::assign_large(normals, n, Vec3f(Vec3f::Zero()));
+  core_detail::assign_large(normals, n, Vec3f(Vec3f::Zero()));
   const std::size_t k = neighbours.k;
   const Vec3f* P = points.data();
   estimate_detail::for_chunks(n, progress, "normals", [&](std::size_t, std::size_t begin, std::size_t end) {
@@ -157,7 +157,7 @@ std::vector<Vec3f> estimate_normals(const std::vector<Vec3f>& points, const Neig
     throw Error("estimate_normals: the neighbour table has " + std::to_string(neighbours.size()) + " rows for " +
                 std::to_string(n) + " points");
   std::vector<Vec3f> normals;
-  estimate_detail::assign_large(normals, n, Vec3f(Vec3f::Zero()));
+  core_detail::assign_large(normals, n, Vec3f(Vec3f::Zero()));
   const std::size_t k = neighbours.k;
   estimate_detail::for_chunks(n, progress, "normals", [&](std::size_t, std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {

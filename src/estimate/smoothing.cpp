@@ -5,8 +5,8 @@
 #include <cmath>
 #include <string>
 
+#include "core/huge_pages.h"
 #include "format.h"
-#include "huge_pages.h"
 #include "parallel_chunks.h"
 
 namespace cloudcurves {
@@ -34,11 +34,11 @@ std::vector<Vec3f> smooth_points(const std::vector<Vec3f>& points, const KeptNei
                 std::to_string(n) + " points");
   std::vector<Vec3f> current;
   current.reserve(n);
-  estimate_detail::advise_huge_pages(current);
+  core_detail::advise_huge_pages(current);
   current.assign(points.begin(), points.end());
   if (options.iterations == 0 || n == 0) return current;
   std::vector<Vec3f> next;
-  estimate_detail::assign_large(next, n, Vec3f(Vec3f::Zero()));
+  core_detail::assign_large(next, n, Vec3f(Vec3f::Zero()));
   const int steps_per_iteration = options.method == SmoothingMethod::taubin ? 2 : 1;
   const int steps = options.iterations * steps_per_iteration;
   const float ratio2 = static_cast<float>(options.sigma_ratio * options.sigma_ratio);

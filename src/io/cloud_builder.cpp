@@ -9,9 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
+#include "core/huge_pages.h"
 
 namespace cloudcurves::io_detail {
 
@@ -24,24 +22,6 @@ constexpr double kShiftThreshold = 1.0e4;
 constexpr double kShiftStep = 1000.0;
 constexpr std::size_t kOriginRecords = 65536;      // the median of at most this many points,
 constexpr std::size_t kOriginBytes = 4u << 20;     // held back in at most this many bytes
-
-// Readers fill these arrays once, front to back. Faulting them in 4 KiB pages can cost more than
-// parsing (10M points on a VM: ~350 ms of page faults against ~40 ms of decoding), so on Linux
-// ask for transparent huge pages. Only advice: nothing changes where it is not honoured.
-template <typename T>
-void advise_huge_pages(std::vector<T>& v) {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
-  const std::size_t bytes = v.capacity() * sizeof(T);
-  if (bytes < 2 * kHuge) return;
-  const auto begin = reinterpret_cast<std::uintptr_t>(v.data());
-  const std::uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1);
-  const std::uintptr_t last = (begin + bytes) & ~(kHuge - 1);
-  if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
-#else
-  (void)v;
-#endif
-}
 
 // 10^k for k in [-kPowRange, kPowRange]; exact for |k| <= 22.
 constexpr int kPowRange = 330;
@@ -146,10 +126,10 @@ void CloudBuilder::reserve(std::size_t points) {
   if (inormal_[0] >= 0) cloud_.normals.reserve(points);
   if (icolour_[0] >= 0) cloud_.colours.reserve(points);
   for (auto& f : cloud_.fields) f.values.reserve(points);
-  advise_huge_pages(cloud_.points);
-  advise_huge_pages(cloud_.normals);
-  advise_huge_pages(cloud_.colours);
-  for (auto& f : cloud_.fields) advise_huge_pages(f.values);
+  core_detail::advise_huge_pages(cloud_.points);
+  core_detail::advise_huge_pages(cloud_.normals);
+  core_detail::advise_huge_pages(cloud_.colours);
+  for (auto& f : cloud_.fields) core_detail::advise_huge_pages(f.values);
 }
 
 bool CloudBuilder::holds(double x, float local, int a) const {

@@ -1,8 +1,10 @@
 #pragma once
-// Large per-point arrays of the estimation stages (the neighbour table alone is 120 MB at 1M
-// points) are first touched in parallel loops; faulting them in 4 KiB pages costs more than some
-// of the stages themselves on a VM. On Linux, ask for transparent huge pages before the first touch
-// (as the readers do, io/cloud_builder.cpp). Only advice: nothing changes where it is not honoured.
+// Large per-point arrays are filled once, front to back: the readers' (io/cloud_builder.cpp; 10M
+// points on a VM: ~350 ms of page faults against ~40 ms of decoding) and the estimation stages'
+// (the neighbour table alone is 120 MB at 1M points, first touched in parallel loops). Faulting
+// them in 4 KiB pages costs more than some of those stages themselves, so on Linux ask for
+// transparent huge pages before the first touch. Only advice: nothing changes where it is not
+// honoured.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -11,7 +13,7 @@
 #include <sys/mman.h>
 #endif
 
-namespace cloudcurves::estimate_detail {
+namespace cloudcurves::core_detail {
 
 template <typename T>
 void advise_huge_pages(std::vector<T>& v) {
@@ -37,4 +39,4 @@ void assign_large(std::vector<T>& v, std::size_t n, const T& value = T()) {
   v.assign(n, value);
 }
 
-}  // namespace cloudcurves::estimate_detail
+}  // namespace cloudcurves::core_detail
