@@ -7,6 +7,7 @@
 #include <limits>
 #include <string>
 
+#include "core/frame.h"
 #include "core/huge_pages.h"
 #include "format.h"
 #include "parallel_chunks.h"
@@ -51,13 +52,9 @@ PointCurvature fit_point_curvature(const std::vector<Vec3f>& points, const std::
   if (!nf.allFinite()) return failed(PointStatus::degenerate_normal);
   if (count < static_cast<std::size_t>(options.min_neighbours)) return failed(PointStatus::too_few_neighbours);
 
-  // Orthonormal frame (u, v, w) with w = n, right-handed (Duff et al. 2017, branchless).
+  // Orthonormal frame (u, v, w) with w = n.
   const Vec3d w = nf.cast<double>().normalized();
-  const double sign = std::copysign(1.0, w.z());
-  const double a = -1.0 / (sign + w.z());
-  const double b = w.x() * w.y() * a;
-  const Vec3d u(1.0 + sign * w.x() * w.x() * a, sign * b, -sign * w.x());
-  const Vec3d v(b, sign + w.y() * w.y() * a, -w.y());
+  const auto [u, v] = core_detail::tangent_frame(w);
 
   const Vec3f p = points[i];
   // Scale for conditioning: the distance of the last kept neighbour (the farthest, as rows are

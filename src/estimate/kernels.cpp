@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/frame.h"
 #include "core/huge_pages.h"
 #include "parallel_chunks.h"
 
@@ -84,12 +85,9 @@ AngleSelector::AngleSelector(std::size_t k, double angle_deg) : k_(k) {
 std::size_t AngleSelector::select(const Vec3f* P, std::size_t i, const Vec3f& w, const std::uint32_t* row, float& far2) {
   far2 = 0;
   if (!w.allFinite()) return 0;
-  // Orthonormal tangent basis (Duff et al. 2017).
-  const float sign = std::copysign(1.f, w.z());
-  const float a = -1.f / (sign + w.z());
-  const float b = w.x() * w.y() * a;
-  const float ux = 1.f + sign * w.x() * w.x() * a, uy = sign * b, uz = -sign * w.x();
-  const float vx = b, vy = sign + w.y() * w.y() * a, vz = -w.y();
+  const core_detail::TangentFrame<float> frame = core_detail::tangent_frame(w);
+  const float ux = frame.u.x(), uy = frame.u.y(), uz = frame.u.z();
+  const float vx = frame.v.x(), vy = frame.v.y(), vz = frame.v.z();
   const float px = P[i].x(), py = P[i].y(), pz = P[i].z();
   float* tu = tu_.data();
   float* tv = tv_.data();

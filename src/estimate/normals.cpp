@@ -7,6 +7,7 @@
 #include <limits>
 #include <string>
 
+#include "core/frame.h"
 #include "core/huge_pages.h"
 #include "kernels.h"
 #include "parallel_chunks.h"
@@ -46,11 +47,7 @@ namespace {
 // singular.
 Vec3f quadric_normal(const Vec3f* points, std::size_t i, const std::uint32_t* row, std::size_t k, const Vec3f& frame) {
   const Vec3d w = frame.cast<double>();
-  const double sign = std::copysign(1.0, w.z());
-  const double a = -1.0 / (sign + w.z());
-  const double b = w.x() * w.y() * a;
-  const Vec3d u(1.0 + sign * w.x() * w.x() * a, sign * b, -sign * w.x());
-  const Vec3d v(b, sign + w.y() * w.y() * a, -w.y());
+  const auto [u, v] = core_detail::tangent_frame(w);
   const Vec3f p = points[i];
   // Scale for conditioning: the farthest neighbour's distance (rows are nearest first; any
   // positive scale gives the same slopes in exact arithmetic).
