@@ -2,6 +2,7 @@
 
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/sample/surface_sampler.h>
+#include <cloudcurves/spline/bspline.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -26,8 +27,8 @@ std::vector<double> clamped_uniform_knots(int n) {
   return knots;
 }
 
-// Non-zero basis functions and their first `order` derivatives at u (Piegl & Tiller A2.3).
-// Outside [0, 1] the end span is used, which continues its polynomial piece.
+// Non-zero basis functions and their first `order` derivatives at u (spline/bspline.h). Outside
+// [0, 1] the end span is used, which continues its polynomial piece.
 struct Basis {
   int span = 0;
   double d[3][kDegree + 1] = {};
@@ -38,54 +39,7 @@ Basis basis(const std::vector<double>& U, int n, double u, int order) {
   const int spans = n - kDegree;
   const int k = static_cast<int>(std::floor(u * spans));
   b.span = kDegree + std::clamp(k, 0, spans - 1);
-  const int span = b.span;
-  double ndu[kDegree + 1][kDegree + 1];
-  double left[kDegree + 1], right[kDegree + 1];
-  ndu[0][0] = 1.0;
-  for (int j = 1; j <= kDegree; ++j) {
-    left[j] = u - U[static_cast<std::size_t>(span + 1 - j)];
-    right[j] = U[static_cast<std::size_t>(span + j)] - u;
-    double saved = 0.0;
-    for (int r = 0; r < j; ++r) {
-      ndu[j][r] = right[r + 1] + left[j - r];
-      const double temp = ndu[r][j - 1] / ndu[j][r];
-      ndu[r][j] = saved + right[r + 1] * temp;
-      saved = left[j - r] * temp;
-    }
-    ndu[j][j] = saved;
-  }
-  for (int j = 0; j <= kDegree; ++j) b.d[0][j] = ndu[j][kDegree];
-  if (order == 0) return b;
-  double a[2][kDegree + 1];
-  for (int r = 0; r <= kDegree; ++r) {
-    int s1 = 0, s2 = 1;
-    a[0][0] = 1.0;
-    for (int kk = 1; kk <= order; ++kk) {
-      double d = 0.0;
-      const int rk = r - kk, pk = kDegree - kk;
-      if (r >= kk) {
-        a[s2][0] = a[s1][0] / ndu[pk + 1][rk];
-        d = a[s2][0] * ndu[rk][pk];
-      }
-      const int j1 = rk >= -1 ? 1 : -rk;
-      const int j2 = (r - 1 <= pk) ? kk - 1 : kDegree - r;
-      for (int j = j1; j <= j2; ++j) {
-        a[s2][j] = (a[s1][j] - a[s1][j - 1]) / ndu[pk + 1][rk + j];
-        d += a[s2][j] * ndu[rk + j][pk];
-      }
-      if (r <= pk) {
-        a[s2][kk] = -a[s1][kk - 1] / ndu[pk + 1][r];
-        d += a[s2][kk] * ndu[r][pk];
-      }
-      b.d[kk][r] = d;
-      std::swap(s1, s2);
-    }
-  }
-  double factor = kDegree;
-  for (int kk = 1; kk <= order; ++kk) {
-    for (int j = 0; j <= kDegree; ++j) b.d[kk][j] *= factor;
-    factor *= (kDegree - kk);
-  }
+  basis_derivatives(U, kDegree, static_cast<std::size_t>(b.span), u, order, &b.d[0][0]);
   return b;
 }
 

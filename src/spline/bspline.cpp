@@ -147,6 +147,18 @@ void basis_derivatives(const std::vector<double>& U, int p, std::size_t s, doubl
   }
 }
 
+}  // namespace
+
+void basis_derivatives(const std::vector<double>& knots, int degree, std::size_t span, double u, int order,
+                       double* out) {
+  std::array<std::array<double, kMaxOrder>, kMaxOrder> ders{};
+  basis_derivatives(knots, degree, span, u, order, ders);
+  for (int k = 0; k <= order; ++k)
+    for (int j = 0; j <= degree; ++j) out[k * (degree + 1) + j] = ders[k][j];
+}
+
+namespace {
+
 void curve_derivatives(const BSplineCurve& curve, double u, int order, Vec3d* out) {
   const int p = curve.degree;
   const int du = std::min(order, p);

@@ -35,6 +35,12 @@ std::size_t find_span(const BSplineCurve& curve, double u);
 // The p + 1 non-zero basis functions N_{s-p..s, p}(u) of span s (P&T A2.2), written to out[0..p].
 void basis_functions(const std::vector<double>& knots, int degree, std::size_t span, double u, double* out);
 
+// The same functions and their derivatives up to `order` (P&T A2.3), 0 <= order <= degree:
+// out[k * (degree + 1) + j] is d^k/du^k N_{s-p+j, p}(u). u is not clamped (outside the span the
+// span's polynomial piece continues). Arguments are not checked.
+void basis_derivatives(const std::vector<double>& knots, int degree, std::size_t span, double u, int order,
+                       double* out);
+
 // C(u) by de Boor's algorithm; u is clamped to the domain. `curve` must be valid (not checked:
 // call validate once for curves from outside).
 Vec3d evaluate(const BSplineCurve& curve, double u);
