@@ -1,6 +1,7 @@
 // `cloudcurves draw CLOUD --design DESIGN.json --mode MODE -o OUT`: curves drawn onto the cloud
 // (method.md A.5-A.7), one output curve per design polyline, in input order.
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 #include <cloudcurves/draw/draw_curve.h>
 #include <cloudcurves/export/curves.h>
 
@@ -25,7 +26,7 @@ struct DrawCommandOptions {
 };
 
 int run_draw(const DrawCommandOptions& o, const GlobalOptions& global) {
-  if (!(o.gamma >= 0 && o.gamma <= 1)) throw Error("draw: --gamma=" + std::to_string(o.gamma) + " is outside [0, 1]");
+  if (!(o.gamma >= 0 && o.gamma <= 1)) throw Error("draw: --gamma=" + format_number(o.gamma) + " is outside [0, 1]");
   DrawOptions options;
   options.mode = app::parse_mode_name(o.mode);
   options.gamma = o.gamma;

@@ -3,6 +3,7 @@
 // ridges.obj, valleys.obj, lines.json, illustration.svg and, with --dxf, lines.dxf. The folder
 // is replaced as a whole (AtomicFolder): a failed run leaves the old one as it was.
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 #include <cloudcurves/estimate/curvature.h>
 #include <cloudcurves/export/feature_export.h>
 #include <cloudcurves/export/illustration.h>
@@ -77,8 +78,8 @@ std::vector<std::string> split_views(const std::string& text) {
 
 int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
   if (!(o.ring[1] > o.ring[0]) || o.ring[1] > kMaxRingSpacings)
-    throw Error("features: --ring " + compact(o.ring[0]) + " " + compact(o.ring[1]) +
-                ": OUTER must exceed INNER and be at most " + compact(kMaxRingSpacings) +
+    throw Error("features: --ring " + format_number(o.ring[0]) + " " + format_number(o.ring[1]) +
+                ": OUTER must exceed INNER and be at most " + format_number(kMaxRingSpacings) +
                 " spacings (the time grows with the ring's area)");
   FeatureLineOptions lines = o.lines;
   lines.junctions = o.junctions == "split" ? JunctionRule::split : JunctionRule::continue_;
@@ -106,8 +107,8 @@ int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
   o.estimate.apply_cloud(estimate, cloud, o.cloud);
   const double length = bounding_box(cloud).extent().maxCoeff();
   if (!o.no_svg && o.scale > 0 && !(length * o.scale <= kMaxDrawingMm))
-    throw Error("features: --scale " + compact(o.scale) + " draws " + o.cloud + " (" + compact(length) + " " + o.unit +
-                " long) " + compact(length * o.scale) + " mm long; a drawing is at most " + compact(kMaxDrawingMm) + " mm");
+    throw Error("features: --scale " + format_number(o.scale) + " draws " + o.cloud + " (" + format_number(length) + " " + o.unit +
+                " long) " + format_number(length * o.scale) + " mm long; a drawing is at most " + format_number(kMaxDrawingMm) + " mm");
   auto t0 = std::chrono::steady_clock::now();
   const KdTree tree = index_cloud(cloud);
   FeatureCleaning cleaning;

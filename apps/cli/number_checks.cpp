@@ -1,5 +1,7 @@
 #include "number_checks.h"
 
+#include <cloudcurves/core/format.h>
+
 #include <cmath>
 #include <cstdio>
 
@@ -23,14 +25,8 @@ CLI::Validator finite_check(const std::string& description, double min, double m
 
 }  // namespace
 
-std::string compact(double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", value);
-  return text;
-}
-
 CLI::Validator number_in(double min, double max, bool open_min) {
-  return finite_check((open_min ? "(" : "[") + compact(min) + ", " + compact(max) + "]", min, max, open_min);
+  return finite_check((open_min ? "(" : "[") + format_number(min) + ", " + format_number(max) + "]", min, max, open_min);
 }
 
 CLI::Validator positive_number() { return finite_check("(0, inf)", 0, HUGE_VAL, true); }

@@ -17,7 +17,4 @@ CLI::Validator finite_number();
 // Decimal digits only: an unsigned integer, so that "-1" is refused instead of wrapping to 2^64-1.
 CLI::Validator unsigned_integer();
 
-// `value` in %g style: 6 significant digits, no trailing zeros ("1e+308", "0.5", "100").
-std::string compact(double value);
-
 }  // namespace cloudcurves::cli

@@ -3,6 +3,7 @@
 #include <cloudcurves/draw/draw_curve.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 #include <cloudcurves/draw/smooth_projection.h>
 #include <cloudcurves/spline/discretise.h>
 #include <cloudcurves/spline/interpolate.h>
@@ -68,12 +69,6 @@ struct Node {
   bool gap_before = false;    // nodes between the previous node and this one missed
 };
 
-std::string vec_str(const Vec3d& v) {
-  std::ostringstream s;
-  s << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
-  return s.str();
-}
-
 void require(bool ok, const char* name, double value, const char* what) {
   if (ok) return;
   std::ostringstream msg;
@@ -107,9 +102,9 @@ std::vector<Vec3d> validate_design(const DesignPolyline& design) {
   for (std::size_t i = 0; i < n; ++i) {
     const std::string at = "design.vertices[" + std::to_string(i) + "]";
     if (!design.vertices[i].allFinite())
-      throw Error(std::string(kFn) + ": " + at + "=" + vec_str(design.vertices[i]) + " is not finite");
+      throw Error(std::string(kFn) + ": " + at + "=" + format_point(design.vertices[i]) + " is not finite");
     if (i > 0 && design.vertices[i] == design.vertices[i - 1])
-      throw Error(std::string(kFn) + ": " + at + "=" + vec_str(design.vertices[i]) + " repeats design.vertices[" +
+      throw Error(std::string(kFn) + ": " + at + "=" + format_point(design.vertices[i]) + " repeats design.vertices[" +
                   std::to_string(i - 1) + "]");
   }
   const std::size_t nd = design.directions.size();
@@ -121,7 +116,7 @@ std::vector<Vec3d> validate_design(const DesignPolyline& design) {
     const Vec3d& d = design.directions[i];
     const double norm = d.norm();
     if (!d.allFinite() || !(norm > 0) || !std::isfinite(norm))
-      throw Error(std::string(kFn) + ": design.directions[" + std::to_string(i) + "]=" + vec_str(d) +
+      throw Error(std::string(kFn) + ": design.directions[" + std::to_string(i) + "]=" + format_point(d) +
                   " is zero or not finite");
     unit[i] = d / norm;
   }

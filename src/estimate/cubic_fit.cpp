@@ -1,6 +1,7 @@
 #include <cloudcurves/estimate/cubic_fit.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -9,7 +10,6 @@
 
 #include "core/frame.h"
 #include "core/huge_pages.h"
-#include "format.h"
 #include "parallel_chunks.h"
 
 namespace cloudcurves {
@@ -29,7 +29,7 @@ void validate(const CubicFitOptions& o, const char* function) {
   if (o.min_neighbours < 3)
     throw Error(f + ": fit min_neighbours=" + std::to_string(o.min_neighbours) + " is below 3 (7 unknowns)");
   if (!(o.min_normal_cos >= 0 && o.min_normal_cos < 1))
-    throw Error(f + ": fit min_normal_cos=" + estimate_detail::num(o.min_normal_cos) + " is outside [0, 1)");
+    throw Error(f + ": fit min_normal_cos=" + format_number(o.min_normal_cos) + " is outside [0, 1)");
 }
 
 namespace {

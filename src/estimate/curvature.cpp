@@ -1,6 +1,7 @@
 #include <cloudcurves/estimate/curvature.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 #include <cloudcurves/estimate/neighbours.h>
 #include <cloudcurves/estimate/normals.h>
 
@@ -8,7 +9,6 @@
 #include <cmath>
 #include <string>
 
-#include "format.h"
 
 namespace cloudcurves {
 
@@ -40,7 +40,7 @@ void validate(const CurvatureOptions& o, const char* function) {
   if (o.neighbours < 3)
     throw Error(f + ": neighbours=" + std::to_string(o.neighbours) + " is below 3 (the cubic fit needs 3 kept neighbours)");
   if (!(o.select_angle_deg >= 0 && o.select_angle_deg < 180))
-    throw Error(f + ": select_angle_deg=" + estimate_detail::num(o.select_angle_deg) + " is outside [0, 180)");
+    throw Error(f + ": select_angle_deg=" + format_number(o.select_angle_deg) + " is outside [0, 180)");
   validate(o.smoothing, function);
   validate(o.fit, function);
   if (o.orientation.method == OrientationMethod::viewpoint && !o.orientation.viewpoint.allFinite())

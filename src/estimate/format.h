@@ -1,14 +1,12 @@
 #pragma once
-// Numbers in error messages: "lambda=1.5", not std::to_string's "lambda=1.500000".
-#include <cstdio>
+// The estimate stages' old name for format_number (core/format.h), left for denoise.cpp and
+// noise.cpp until their next change; new code calls format_number.
+#include <cloudcurves/core/format.h>
+
 #include <string>
 
 namespace cloudcurves::estimate_detail {
 
-inline std::string num(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%g", value);
-  return buffer;
-}
+inline std::string num(double value) { return format_number(value); }
 
 }  // namespace cloudcurves::estimate_detail

@@ -1,13 +1,13 @@
 #include <cloudcurves/estimate/outliers.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <string>
 
-#include "format.h"
 
 namespace cloudcurves {
 
@@ -16,15 +16,15 @@ void validate(const OutlierOptions& o, const char* function) {
   if (o.neighbours < 3 || o.neighbours > 256)
     throw Error(f + ": outlier neighbours=" + std::to_string(o.neighbours) + " is outside [3, 256]");
   if (!(o.isolation > 1) || !std::isfinite(o.isolation))
-    throw Error(f + ": outlier isolation=" + estimate_detail::num(o.isolation) + " must be above 1");
+    throw Error(f + ": outlier isolation=" + format_number(o.isolation) + " must be above 1");
   if (!(o.off_surface > 0) || !std::isfinite(o.off_surface))
-    throw Error(f + ": outlier off_surface=" + estimate_detail::num(o.off_surface) + " must be positive");
+    throw Error(f + ": outlier off_surface=" + format_number(o.off_surface) + " must be positive");
 }
 
 std::vector<std::uint8_t> find_outliers(const KdTree& tree, double spacing, const OutlierOptions& o) {
   validate(o, "find_outliers");
   if (!(spacing > 0) || !std::isfinite(spacing))
-    throw Error("find_outliers: spacing=" + estimate_detail::num(spacing) + " must be positive and finite");
+    throw Error("find_outliers: spacing=" + format_number(spacing) + " must be positive and finite");
   const std::size_t n = tree.size();
   std::vector<std::uint8_t> out(n, 0);
   const auto k = static_cast<std::size_t>(o.neighbours);

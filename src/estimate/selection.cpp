@@ -1,11 +1,11 @@
 #include <cloudcurves/estimate/selection.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 
 #include <cmath>
 #include <string>
 
-#include "format.h"
 #include "kernels.h"
 #include "parallel_chunks.h"
 
@@ -15,7 +15,7 @@ KeptNeighbours select_neighbours(const std::vector<Vec3f>& points, const std::ve
                                  const NeighbourIndices& neighbours, double angle_deg, const ProgressFn& progress) {
   const std::size_t n = points.size();
   if (!(angle_deg >= 0 && angle_deg < 180))
-    throw Error("select_neighbours: angle_deg=" + estimate_detail::num(angle_deg) + " is outside [0, 180)");
+    throw Error("select_neighbours: angle_deg=" + format_number(angle_deg) + " is outside [0, 180)");
   if (normals.size() != n || neighbours.size() != n)
     throw Error("select_neighbours: " + std::to_string(n) + " points, " + std::to_string(normals.size()) +
                 " normals and " + std::to_string(neighbours.size()) + " neighbour rows");

@@ -1,12 +1,12 @@
 #include <cloudcurves/estimate/smoothing.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 
 #include <cmath>
 #include <string>
 
 #include "core/huge_pages.h"
-#include "format.h"
 #include "parallel_chunks.h"
 
 namespace cloudcurves {
@@ -15,12 +15,12 @@ void validate(const SmoothingOptions& o, const char* function) {
   const std::string f = function;
   if (o.iterations < 0) throw Error(f + ": smoothing iterations=" + std::to_string(o.iterations) + " is negative");
   if (!(o.lambda > 0 && o.lambda < 1))
-    throw Error(f + ": smoothing lambda=" + estimate_detail::num(o.lambda) + " is outside (0, 1)");
+    throw Error(f + ": smoothing lambda=" + format_number(o.lambda) + " is outside (0, 1)");
   if (!(o.sigma_ratio > 0) || !std::isfinite(o.sigma_ratio))
-    throw Error(f + ": smoothing sigma_ratio=" + estimate_detail::num(o.sigma_ratio) + " must be positive");
+    throw Error(f + ": smoothing sigma_ratio=" + format_number(o.sigma_ratio) + " must be positive");
   if (o.method == SmoothingMethod::taubin) {
     if (!std::isfinite(o.mu) || !(o.mu < -o.lambda))
-      throw Error(f + ": smoothing mu=" + estimate_detail::num(o.mu) + " must be below -lambda=" + estimate_detail::num(-o.lambda) +
+      throw Error(f + ": smoothing mu=" + format_number(o.mu) + " must be below -lambda=" + format_number(-o.lambda) +
                   " (Taubin: otherwise the pair shrinks)");
   }
 }

@@ -1,6 +1,7 @@
 #include <cloudcurves/features/crest_lines.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 #include <cloudcurves/estimate/normals.h>
 #include <cloudcurves/index/kdtree.h>
 
@@ -50,7 +51,7 @@ void validate(const CrestOptions& o, const char* function) {
   positive(o.suppress_radius, "suppress_radius");
   positive(o.max_link, "max_link");
   if (!(o.max_angle_deg > 0 && o.max_angle_deg <= 90))
-    throw Error(f + ": max_angle_deg=" + std::to_string(o.max_angle_deg) + " must be in (0, 90]");
+    throw Error(f + ": max_angle_deg=" + format_number(o.max_angle_deg) + " must be in (0, 90]");
 }
 
 std::vector<std::uint32_t> crest_points(const FeatureInput& input, const std::vector<float>& strength,

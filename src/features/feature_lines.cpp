@@ -3,6 +3,7 @@
 #include <cloudcurves/features/feature_lines.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 #include <cloudcurves/features/line_closing.h>
 #include <cloudcurves/spline/fit.h>
 
@@ -191,7 +192,7 @@ void smooth(FeatureLine& line, const std::vector<Vec3d>& points, double points_p
 void validate(const FeatureLineOptions& o, const char* function) {
   const std::string f(function);
   auto check = [&](bool ok, const char* name, double value, const char* rule) {
-    if (!ok) throw Error(f + ": " + name + "=" + std::to_string(value) + " " + rule);
+    if (!ok) throw Error(f + ": " + name + "=" + format_number(value) + " " + rule);
   };
   auto finite = [](double v) { return std::isfinite(v); };
   check(o.sigma >= 0 && finite(o.sigma), "sigma", o.sigma, "must be >= 0 (0: automatic)");
@@ -231,7 +232,7 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
   validate(input, "extract_feature_lines");
   validate(o, "extract_feature_lines");
   if (!(spacing > 0) || !std::isfinite(spacing))
-    throw Error("extract_feature_lines: spacing=" + std::to_string(spacing) + " must be positive and finite");
+    throw Error("extract_feature_lines: spacing=" + format_number(spacing) + " must be positive and finite");
   if (tree.size() != input.size)
     throw Error("extract_feature_lines: the tree has " + std::to_string(tree.size()) + " points, the input " +
                 std::to_string(input.size));

@@ -1,6 +1,7 @@
 #include <cloudcurves/features/feature_pipeline.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 
 #include <cmath>
 #include <string>
@@ -35,9 +36,9 @@ FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const F
   Cloud moved;
   if (cleaning.denoise) {
     if (!(cleaning.noise_sigma >= 0) || !std::isfinite(cleaning.noise_sigma))
-      throw Error("features: noise_sigma=" + std::to_string(cleaning.noise_sigma) + " must be >= 0 and finite");
+      throw Error("features: noise_sigma=" + format_number(cleaning.noise_sigma) + " must be >= 0 and finite");
     if (!(cleaning.denoise_min_spacings >= 0) || !std::isfinite(cleaning.denoise_min_spacings))
-      throw Error("features: denoise_min_spacings=" + std::to_string(cleaning.denoise_min_spacings) +
+      throw Error("features: denoise_min_spacings=" + format_number(cleaning.denoise_min_spacings) +
                   " must be >= 0 and finite");
     if (cleaning.noise_sigma > 0) {
       noise_.sigma = cleaning.noise_sigma;

@@ -1,6 +1,7 @@
 #include <cloudcurves/features/feature_points.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 
 #include <algorithm>
 #include <cmath>
@@ -18,7 +19,7 @@ double median_of(std::vector<float>& v) {
 
 void check_sigma(double sigma) {
   if (!(sigma > 0) || !std::isfinite(sigma))
-    throw Error("feature_points: sigma=" + std::to_string(sigma) + " must be positive and finite");
+    throw Error("feature_points: sigma=" + format_number(sigma) + " must be positive and finite");
 }
 
 }  // namespace
@@ -55,10 +56,10 @@ std::vector<float> feature_prominence(const FeatureInput& input, const KdTree& t
                                       const ProminenceOptions& o) {
   validate(input, "feature_prominence");
   if (!(spacing > 0) || !std::isfinite(spacing))
-    throw Error("feature_prominence: spacing=" + std::to_string(spacing) + " must be positive and finite");
+    throw Error("feature_prominence: spacing=" + format_number(spacing) + " must be positive and finite");
   if (!(o.inner_spacings >= 0) || !(o.outer_spacings > o.inner_spacings) || !std::isfinite(o.outer_spacings))
     throw Error("feature_prominence: the ring must satisfy 0 <= inner < outer (spacings), got " +
-                std::to_string(o.inner_spacings) + " and " + std::to_string(o.outer_spacings));
+                format_number(o.inner_spacings) + " and " + format_number(o.outer_spacings));
   if (tree.size() != input.size)
     throw Error("feature_prominence: the tree has " + std::to_string(tree.size()) + " points, the input " +
                 std::to_string(input.size));
@@ -93,11 +94,11 @@ std::vector<float> feature_prominence(const FeatureInput& input, const KdTree& t
 SigmaChoice automatic_sigma(const FeatureInput& input, double spacing, const AutomaticSigmaOptions& options) {
   validate(input, "automatic_sigma");
   if (!(spacing > 0) || !std::isfinite(spacing))
-    throw Error("automatic_sigma: spacing=" + std::to_string(spacing) + " must be positive and finite");
+    throw Error("automatic_sigma: spacing=" + format_number(spacing) + " must be positive and finite");
   if (!(options.bend >= 0) || !std::isfinite(options.bend))
-    throw Error("automatic_sigma: bend=" + std::to_string(options.bend) + " must be >= 0");
+    throw Error("automatic_sigma: bend=" + format_number(options.bend) + " must be >= 0");
   if (!(options.noise_factor >= 0) || !std::isfinite(options.noise_factor))
-    throw Error("automatic_sigma: noise_factor=" + std::to_string(options.noise_factor) + " must be >= 0");
+    throw Error("automatic_sigma: noise_factor=" + format_number(options.noise_factor) + " must be >= 0");
   std::vector<float> minor;
   minor.reserve(input.size);
   for (std::size_t i = 0; i < input.size; ++i) {

@@ -5,6 +5,7 @@
 #include <cloudcurves/features/line_growing.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 #include <cloudcurves/index/kdtree.h>
 
 #include <algorithm>
@@ -21,11 +22,11 @@ constexpr std::uint32_t kNone = 0xFFFFFFFFu;
 
 void validate(const LineGrowingOptions& o, const char* function) {
   if (!(o.slice > 0) || !std::isfinite(o.slice))
-    throw Error(std::string(function) + ": slice=" + std::to_string(o.slice) + " must be positive and finite");
+    throw Error(std::string(function) + ": slice=" + format_number(o.slice) + " must be positive and finite");
   if (!(o.cluster_distance >= 0) || !std::isfinite(o.cluster_distance))
-    throw Error(std::string(function) + ": cluster_distance=" + std::to_string(o.cluster_distance) + " must be >= 0");
+    throw Error(std::string(function) + ": cluster_distance=" + format_number(o.cluster_distance) + " must be >= 0");
   if (!(o.max_axis_angle_deg > 0 && o.max_axis_angle_deg <= 90))
-    throw Error(std::string(function) + ": max_axis_angle_deg=" + std::to_string(o.max_axis_angle_deg) +
+    throw Error(std::string(function) + ": max_axis_angle_deg=" + format_number(o.max_axis_angle_deg) +
                 " must be in (0, 90]");
 }
 

@@ -1,6 +1,7 @@
 #include <cloudcurves/index/kdtree.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 
 #include <algorithm>
 #include <atomic>
@@ -82,7 +83,7 @@ std::vector<Neighbour> KdTree::knn(const Vec3f& query, std::size_t k) const {
 }
 
 void KdTree::radius(const Vec3f& query, float radius, std::vector<Neighbour>& out) const {
-  if (!(radius >= 0)) throw Error("KdTree::radius: radius=" + std::to_string(radius) + " must be >= 0");
+  if (!(radius >= 0)) throw Error("KdTree::radius: radius=" + format_number(radius) + " must be >= 0");
   std::vector<std::pair<std::uint32_t, float>> matches;
   nanoflann::SearchParams params;
   params.sorted = true;

@@ -3,6 +3,7 @@
 #include <cloudcurves/project/projection.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 #include <cloudcurves/estimate/normals.h>
 
 #include <algorithm>
@@ -60,18 +61,12 @@ inline double next_limit(double a_mean, double a_max, int iteration) {
   return std::min(limit, a_max);
 }
 
-std::string vec_str(const Vec3d& v) {
-  std::ostringstream s;
-  s << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
-  return s.str();
-}
-
 Vec3d unit_direction(const Ray& ray, const char* function, const std::string& which = "ray") {
   if (!ray.origin.allFinite())
-    throw Error(std::string(function) + ": " + which + ".origin=" + vec_str(ray.origin) + " is not finite");
+    throw Error(std::string(function) + ": " + which + ".origin=" + format_point(ray.origin) + " is not finite");
   const double norm = ray.direction.norm();
   if (!ray.direction.allFinite() || !(norm > 0) || !std::isfinite(norm))
-    throw Error(std::string(function) + ": " + which + ".direction=" + vec_str(ray.direction) +
+    throw Error(std::string(function) + ": " + which + ".direction=" + format_point(ray.direction) +
                 " is zero or not finite");
   return ray.direction / norm;
 }

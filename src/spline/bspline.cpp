@@ -2,6 +2,7 @@
 #include <cloudcurves/spline/bspline.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 
 #include <algorithm>
 #include <array>
@@ -33,7 +34,7 @@ void validate(const BSplineCurve& curve, const char* function) {
     if (!std::isfinite(curve.knots[i]))
       throw Error(fn_prefix(function) + "curve.knots[" + std::to_string(i) + "] is not finite");
     if (i > 0 && curve.knots[i] < curve.knots[i - 1])
-      throw Error(fn_prefix(function) + "curve.knots[" + std::to_string(i) + "]=" + std::to_string(curve.knots[i]) +
+      throw Error(fn_prefix(function) + "curve.knots[" + std::to_string(i) + "]=" + format_number(curve.knots[i]) +
                   " is smaller than the knot before it");
   }
   if (!(curve.end() > curve.start())) throw Error(fn_prefix(function) + "curve has an empty parameter domain");

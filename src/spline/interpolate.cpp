@@ -2,6 +2,7 @@
 #include <cloudcurves/spline/interpolate.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 #include <cloudcurves/spline/linear.h>
 
 #include <algorithm>
@@ -24,7 +25,7 @@ void check_params(const std::vector<double>& params, const char* function) {
   for (std::size_t i = 0; i < params.size(); ++i) {
     if (!std::isfinite(params[i])) throw Error(std::string(function) + ": " + idx("params", i) + " is not finite");
     if (i > 0 && !(params[i] > params[i - 1]))
-      throw Error(std::string(function) + ": " + idx("params", i) + "=" + std::to_string(params[i]) +
+      throw Error(std::string(function) + ": " + idx("params", i) + "=" + format_number(params[i]) +
                   " does not increase (parameters must be strictly increasing)");
   }
 }
