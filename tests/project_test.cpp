@@ -9,6 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include "project/local_fit.h"
+#include "project/moment_tree.h"
+
 #include <algorithm>
 #include <cmath>
 #include <vector>

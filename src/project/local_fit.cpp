@@ -1,6 +1,6 @@
 // The robust projection's local fit: weighted PCA frame, quadric height field, ray intersection,
 // iterated to a fixed point.
-#include <cloudcurves/project/local_fit.h>
+#include "local_fit.h"
 
 #include <cloudcurves/core/error.h>
 

@@ -1,4 +1,4 @@
-#include <cloudcurves/project/moment_tree.h>
+#include "moment_tree.h"
 
 #include <cloudcurves/core/error.h>
 

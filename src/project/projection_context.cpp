@@ -5,6 +5,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "moment_tree.h"
+
 namespace cloudcurves {
 
 namespace {
@@ -38,11 +40,11 @@ ProjectionContext::ProjectionContext(const Cloud& cloud, const ProjectionContext
     : cloud_(&checked_cloud(cloud)),
       own_tree_(std::make_unique<KdTree>(cloud)),
       tree_(own_tree_.get()),
-      moments_(cloud, options.tree),
+      moments_(std::make_unique<const MomentTree>(cloud, options.tree)),
       spacing_(resolve_spacing(*tree_, checked_spacing(options))) {}
 
 ProjectionContext::ProjectionContext(const Cloud& cloud, const KdTree& tree, const ProjectionContextOptions& options)
-    : cloud_(&checked_cloud(cloud)), tree_(&tree), moments_(cloud, options.tree), spacing_(0) {
+    : cloud_(&checked_cloud(cloud)), tree_(&tree), moments_(std::make_unique<const MomentTree>(cloud, options.tree)), spacing_(0) {
   if (&tree.cloud() != &cloud || tree.size() != cloud.size())
     throw Error("ProjectionContext: the k-d tree was built over another cloud");
   spacing_ = resolve_spacing(tree, checked_spacing(options));
@@ -59,7 +61,7 @@ double ProjectionContext::miss_distance(const ProjectionOptions& options) const 
 }
 
 std::size_t ProjectionContext::memory_bytes() const {
-  return moments_.memory_bytes() + (own_tree_ ? own_tree_->memory_bytes() : 0);
+  return moments_->memory_bytes() + (own_tree_ ? own_tree_->memory_bytes() : 0);
 }
 
 }  // namespace cloudcurves

@@ -10,6 +10,9 @@
 #include <limits>
 #include <string>
 
+#include "local_fit.h"
+#include "moment_tree.h"
+
 namespace cloudcurves::project_detail {
 
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();

@@ -6,8 +6,6 @@
 // test and measured accuracy.
 #include <cloudcurves/core/cloud.h>
 #include <cloudcurves/index/kdtree.h>
-#include <cloudcurves/project/local_fit.h>
-#include <cloudcurves/project/moment_tree.h>
 #include <cloudcurves/project/ray.h>
 
 #include <cstddef>
@@ -16,6 +14,26 @@
 #include <vector>
 
 namespace cloudcurves {
+
+// The robust method's local surface fit (docs/projection.md).
+struct LocalFitOptions {
+  int neighbours = 32;        // k nearest points of the estimate fitted at first; >= 3 (6 for a
+                              // quadric). Enough on thin clouds (the error there is ~1e-4 spacings)
+  int max_neighbours = 1024;  // thick clouds: k doubles up to this (see noise_ratio)
+  double noise_ratio = 16;    // k doubles while the neighbourhood radius is below noise_ratio x the
+                              // fit's residual RMS: the error of the fitted surface falls as
+                              // residual / sqrt(k), and a neighbourhood not much wider than the
+                              // cloud is thick has no reliable tangent plane. 0: k stays fixed
+  int max_iterations = 30;    // fit-intersect-move steps before giving up (status iteration_cap)
+  double eps = 1e-6;          // stop when the estimate moves less than this along the ray (units)
+};
+
+// The moment hierarchy that speeds up the paper method (docs/projection.md).
+struct MomentTreeOptions {
+  int leaf_size = 16;  // points per leaf; 8-32 give about the same projection times
+};
+
+class MomentTree;  // internal to the library
 
 enum class ProjectionMethod {
   paper,   // method.md A.3 exactly: eq. 9 weights with length scale h, shrinking sub-cloud
@@ -107,7 +125,7 @@ class ProjectionContext {
 
   const Cloud& cloud() const { return *cloud_; }
   const KdTree& tree() const { return *tree_; }
-  const MomentTree& moments() const { return moments_; }
+  const MomentTree& moments() const { return *moments_; }  // for the library's projections
   double spacing() const { return spacing_; }
   // Miss distance that `options` imply for this cloud (see ProjectionOptions::miss_distance).
   double miss_distance(const ProjectionOptions& options) const;
@@ -118,7 +136,7 @@ class ProjectionContext {
   const Cloud* cloud_;
   std::unique_ptr<KdTree> own_tree_;
   const KdTree* tree_;
-  MomentTree moments_;
+  std::unique_ptr<const MomentTree> moments_;
   double spacing_ = 0;
 };
 

@@ -4,9 +4,11 @@
 // can be evaluated in bulk (Barnes-Hut style). It is what makes the first PointProjection
 // iteration (method.md A.3), which touches every point, cost far less than O(N).
 //
+// Internal to the library (ProjectionContext holds one); the options are public, in projection.h.
 // The tree copies the points (in its own spatial order), so it does not depend on the cloud
 // after construction. All coordinates are in the cloud's local frame.
 #include <cloudcurves/core/cloud.h>
+#include <cloudcurves/project/projection.h>  // MomentTreeOptions
 
 #include <cstddef>
 #include <cstdint>
@@ -30,9 +32,6 @@ struct MomentNode {
   std::uint32_t count() const { return end - begin; }
 };
 
-struct MomentTreeOptions {
-  int leaf_size = 16;  // points per leaf; 8-32 give about the same projection times
-};
 
 class MomentTree {
  public:

@@ -1,9 +1,11 @@
 #pragma once
 // The robust projection's second stage (beyond the paper, see docs/projection.md): intersect a
 // ray with the cloud's surface as a local least-squares quadric fitted to the points around the
-// current estimate, and iterate to a fixed point. Local frame coordinates throughout.
+// current estimate, and iterate to a fixed point. Local frame coordinates throughout. Internal to
+// the library; the options are public, in projection.h (ProjectionOptions::fit).
 #include <cloudcurves/core/cloud.h>
 #include <cloudcurves/index/kdtree.h>
+#include <cloudcurves/project/projection.h>  // LocalFitOptions
 #include <cloudcurves/project/ray.h>
 
 #include <cstddef>
@@ -11,17 +13,6 @@
 
 namespace cloudcurves {
 
-struct LocalFitOptions {
-  int neighbours = 32;        // k nearest points of the estimate fitted at first; >= 3 (6 for a
-                              // quadric). Enough on thin clouds (the error there is ~1e-4 spacings)
-  int max_neighbours = 1024;  // thick clouds: k doubles up to this (see noise_ratio)
-  double noise_ratio = 16;    // k doubles while the neighbourhood radius is below noise_ratio x the
-                              // fit's residual RMS: the error of the fitted surface falls as
-                              // residual / sqrt(k), and a neighbourhood not much wider than the
-                              // cloud is thick has no reliable tangent plane. 0: k stays fixed
-  int max_iterations = 30;    // fit-intersect-move steps before giving up (status iteration_cap)
-  double eps = 1e-6;          // stop when the estimate moves less than this along the ray (units)
-};
 
 enum class LocalFitStatus {
   converged,        // the estimate moved less than eps
