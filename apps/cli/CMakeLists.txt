@@ -3,7 +3,6 @@ find_package(nlohmann_json 3 REQUIRED)
 file(GLOB CLOUDCURVES_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(cloudcurves_cli ${CLOUDCURVES_CLI_SOURCES})
 set_target_properties(cloudcurves_cli PROPERTIES OUTPUT_NAME cloudcurves RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-target_include_directories(cloudcurves_cli PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(cloudcurves_cli PRIVATE cloudcurves cloudcurves_app_common CLI11::CLI11 nlohmann_json::nlohmann_json
   cloudcurves_warnings)
 if(TARGET cloudcurves_server)

@@ -1,13 +1,14 @@
 // `cloudcurves features CLOUD -o OUTDIR`: feature lines for illustration (method.md B.1-B.8): the
 // per-point estimates, ridge and valley lines, their modification and smoothing; writes
 // ridges.obj, valleys.obj, lines.json, illustration.svg and, with --dxf, lines.dxf. The folder
-// is replaced as a whole (AtomicFolder): a failed run leaves the old one as it was.
+// is replaced as a whole (OutputFolder): a failed run leaves the old one as it was.
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/core/format.h>
 #include <cloudcurves/estimate/curvature.h>
 #include <cloudcurves/export/feature_export.h>
 #include <cloudcurves/export/illustration.h>
 #include <cloudcurves/features/feature_pipeline.h>
+#include <cloudcurves/io/atomic_output.h>
 
 #include <chrono>
 #include <cstdio>
@@ -16,7 +17,6 @@
 
 #include "cli_common.h"
 #include "estimate_flags.h"
-#include "io/atomic_folder.h"
 #include "number_checks.h"
 #include "overwrite_guard.h"
 
@@ -98,7 +98,7 @@ int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
   std::vector<std::string> outputs;
   for (const auto& name : kOutputNames) outputs.push_back((std::filesystem::path(o.out) / name).string());
   refuse_overwriting_inputs("features", {o.cloud}, outputs);
-  io_detail::AtomicFolder folder(o.out, kOutputNames);  // refuses a folder holding other files
+  OutputFolder folder(o.out, kOutputNames);  // refuses a folder holding other files
 
   const auto start = std::chrono::steady_clock::now();
   ProgressBar bar(global.progress());

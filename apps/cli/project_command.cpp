@@ -1,6 +1,7 @@
 // `cloudcurves project CLOUD --rays RAYS.json -o OUT.json`: directed projection of many rays
 // (method.md A.1-A.3), results in the order of the rays.
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/io/atomic_output.h>
 #include <cloudcurves/io/polyline_io.h>
 #include <cloudcurves/project/projection.h>
 
@@ -49,7 +50,7 @@ int run_project(const ProjectCommandOptions& o, const GlobalOptions& global) {
   nlohmann::json root;
   root["points"] = std::move(points);
   root["method"] = to_string(o.projection.options().method);
-  write_text_atomically(o.out, root.dump(1) + "\n");
+  write_file_atomically(o.out, root.dump(1) + "\n");
   if (!global.quiet) std::fprintf(stderr, "projected %zu rays onto %zu points; wrote %s\n", rays.size(), cloud.size(), o.out.c_str());
   return 0;
 }

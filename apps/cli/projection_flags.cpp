@@ -6,7 +6,6 @@
 #include <cctype>
 #include <filesystem>
 
-#include "io/atomic_file.h"
 #include "number_checks.h"
 
 namespace cloudcurves::cli {
@@ -39,12 +38,6 @@ void require_extension(const std::string& path, const std::string& ext) {
   std::string got = std::filesystem::path(path).extension().string();
   std::transform(got.begin(), got.end(), got.begin(), [](unsigned char c) { return std::tolower(c); });
   if (got != ext) throw Error(path + ": expected a " + ext + " file");
-}
-
-void write_text_atomically(const std::string& path, const std::string& text) {
-  io_detail::AtomicFile file(path, /*binary=*/false);
-  file.stream() << text;
-  file.commit();
 }
 
 }  // namespace cloudcurves::cli

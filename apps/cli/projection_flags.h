@@ -19,7 +19,4 @@ struct ProjectionFlags {
 // Throws Error unless `path` ends in `ext` (case-insensitive).
 void require_extension(const std::string& path, const std::string& ext);
 
-// Writes `text` to `path` through a temporary file and a rename.
-void write_text_atomically(const std::string& path, const std::string& text);
-
 }  // namespace cloudcurves::cli
