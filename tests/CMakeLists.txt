@@ -3,7 +3,8 @@ file(GLOB CLOUDCURVES_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}
 if(NOT TARGET cloudcurves_server)
   list(FILTER CLOUDCURVES_TEST_SOURCES EXCLUDE REGEX "serve_[a-z_]*test\\.cpp$")
 endif()
-add_executable(cloudcurves_tests ${CLOUDCURVES_TEST_SOURCES})
+# Test-only code (analytic shapes, distances to polylines) lives here, not in the library.
+add_executable(cloudcurves_tests ${CLOUDCURVES_TEST_SOURCES} support/analytic.cpp support/polyline_distance.cpp)
 target_include_directories(cloudcurves_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(ZLIB REQUIRED)  # the illustration test decodes the PNG it embeds
 target_link_libraries(cloudcurves_tests PRIVATE cloudcurves GTest::gtest_main ZLIB::ZLIB cloudcurves_warnings)

@@ -2,7 +2,7 @@
 // other formats, refusals with exit code 2 and no partial output. (A file of its own beside
 // cli_test.cpp, with the same way of running the program.)
 #include <cloudcurves/io/cloud_io.h>
-#include <cloudcurves/sample/analytic.h>
+#include "support/analytic.h"
 #include <gtest/gtest.h>
 
 #include "support/cli_run.h"

@@ -4,7 +4,7 @@
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/draw/draw_curve.h>
 #include <cloudcurves/draw/smooth_projection.h>
-#include <cloudcurves/sample/analytic.h>
+#include "support/analytic.h"
 #include <cloudcurves/spline/interpolate.h>
 
 #include <Eigen/Geometry>

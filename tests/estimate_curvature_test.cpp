@@ -5,7 +5,7 @@
 #include <cloudcurves/estimate/curvature.h>
 #include <cloudcurves/estimate/neighbours.h>
 #include <cloudcurves/estimate/normals.h>
-#include <cloudcurves/sample/analytic.h>
+#include "support/analytic.h"
 #include <cloudcurves/sample/random.h>
 
 #include <Eigen/Geometry>

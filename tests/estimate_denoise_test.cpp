@@ -3,7 +3,7 @@
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/core/parallel.h>
 #include <cloudcurves/estimate/denoise.h>
-#include <cloudcurves/sample/analytic.h>
+#include "support/analytic.h"
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>

@@ -3,7 +3,7 @@
 // degenerate statuses, agreement of find_neighbours with the k-d tree's knn_all.
 #include <cloudcurves/estimate/neighbours.h>
 #include <cloudcurves/estimate/normals.h>
-#include <cloudcurves/sample/analytic.h>
+#include "support/analytic.h"
 #include <cloudcurves/sample/random.h>
 
 #include <Eigen/Eigenvalues>

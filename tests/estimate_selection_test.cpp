@@ -5,7 +5,7 @@
 #include <cloudcurves/estimate/neighbours.h>
 #include <cloudcurves/estimate/normals.h>
 #include <cloudcurves/estimate/selection.h>
-#include <cloudcurves/sample/analytic.h>
+#include "support/analytic.h"
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>

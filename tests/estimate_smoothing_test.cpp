@@ -4,7 +4,7 @@
 #include <cloudcurves/estimate/neighbours.h>
 #include <cloudcurves/estimate/normals.h>
 #include <cloudcurves/estimate/smoothing.h>
-#include <cloudcurves/sample/analytic.h>
+#include "support/analytic.h"
 
 #include <gtest/gtest.h>
 

@@ -3,7 +3,7 @@
 // sheet (orientation across a sharp rim), any pose, and stray points. The ground truth of the
 // gear is its mesh's sharp edges, as in the crease benchmark.
 #include <cloudcurves/features/feature_pipeline.h>
-#include <cloudcurves/sample/analytic.h>
+#include "support/analytic.h"
 #include <cloudcurves/sample/mesh_sampler.h>
 #include <gtest/gtest.h>
 

@@ -5,7 +5,7 @@
 #include <cloudcurves/core/parallel.h>
 #include <cloudcurves/estimate/curvature.h>
 #include <cloudcurves/features/feature_pipeline.h>
-#include <cloudcurves/sample/analytic.h>
+#include "support/analytic.h"
 #include <cloudcurves/sample/stone_tool.h>
 #include <gtest/gtest.h>
 

@@ -5,7 +5,7 @@
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/export/curves.h>
 #include <cloudcurves/export/illustration.h>
-#include <cloudcurves/sample/analytic.h>
+#include "support/analytic.h"
 #include <cloudcurves/sample/stone_tool.h>
 #include <gtest/gtest.h>
 #include <zlib.h>

@@ -4,7 +4,7 @@
 #include <cloudcurves/core/parallel.h>
 #include <cloudcurves/project/camera.h>
 #include <cloudcurves/project/projection.h>
-#include <cloudcurves/sample/analytic.h>
+#include "support/analytic.h"
 #include <cloudcurves/sample/bspline_patch.h>
 
 #include <gtest/gtest.h>

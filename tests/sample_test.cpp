@@ -3,9 +3,9 @@
 #include <cloudcurves/core/cloud.h>
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/core/parallel.h>
-#include <cloudcurves/sample/analytic.h>
+#include "support/analytic.h"
 #include <cloudcurves/sample/bspline_patch.h>
-#include <cloudcurves/sample/polyline_distance.h>
+#include "support/polyline_distance.h"
 #include <cloudcurves/sample/random.h>
 #include <cloudcurves/sample/shoe_last.h>
 #include <cloudcurves/sample/stone_tool.h>

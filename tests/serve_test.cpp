@@ -4,7 +4,7 @@
 // refuses and bounds (docs/reliability.md, "The local server") is in serve_access_test.cpp,
 // serve_limits_test.cpp and serve_requests_test.cpp.
 #include <cloudcurves/core/error.h>
-#include <cloudcurves/sample/analytic.h>
+#include "support/analytic.h"
 
 #include "support/serve_fixture.h"
 

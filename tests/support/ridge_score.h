@@ -1,7 +1,7 @@
 #pragma once
 // Extracted feature lines scored against ground-truth ridges (the stone tools' stone_ridges, a
 // box's edges): recall and precision at a distance tolerance, for end-to-end feature tests.
-#include <cloudcurves/sample/polyline_distance.h>
+#include "support/polyline_distance.h"
 
 #include <cmath>
 #include <vector>

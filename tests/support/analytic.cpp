@@ -1,4 +1,4 @@
-#include <cloudcurves/sample/analytic.h>
+#include "support/analytic.h"
 
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/sample/surface_sampler.h>

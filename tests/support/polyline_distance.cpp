@@ -1,4 +1,4 @@
-#include <cloudcurves/sample/polyline_distance.h>
+#include "support/polyline_distance.h"
 
 #include <cloudcurves/core/error.h>
 
