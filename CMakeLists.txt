@@ -1,14 +1,16 @@
-cmake_minimum_required(VERSION 3.18)
+cmake_minimum_required(VERSION 3.21)  # PROJECT_IS_TOP_LEVEL; Debian 12 has 3.25
 project(cloudcurves VERSION 0.1.0 LANGUAGES CXX)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(CLOUDCURVES_BUILD_TESTS "Build the test suite" ON)
-option(CLOUDCURVES_BUILD_BENCH "Build the benchmarks" ON)
-option(CLOUDCURVES_BUILD_CLI "Build the cloudcurves command-line program" ON)
-option(CLOUDCURVES_BUILD_SERVER "Build the web app, `cloudcurves serve` (needs cpp-httplib; the front end also needs node)" ON)
+# A project that adds cloudcurves with add_subdirectory or FetchContent gets the library alone;
+# the front ends, tests and benches are on by default only when cloudcurves is built by itself.
+option(CLOUDCURVES_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
+option(CLOUDCURVES_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(CLOUDCURVES_BUILD_CLI "Build the cloudcurves command-line program" ${PROJECT_IS_TOP_LEVEL})
+option(CLOUDCURVES_BUILD_SERVER "Build the web app, `cloudcurves serve` (needs cpp-httplib; the front end also needs node)" ${PROJECT_IS_TOP_LEVEL})
 option(CLOUDCURVES_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(CLOUDCURVES_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 

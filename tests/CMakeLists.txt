@@ -61,3 +61,11 @@ if(TARGET cloudcurves_cli)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/external/features_in_other_tools.sh $<TARGET_FILE:cloudcurves_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(External.FeaturesInOtherTools PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
+
+# The installed package on its own: cmake --install, then tests/consumer built out of tree with
+# find_package(cloudcurves), reading a cloud and projecting a ray.
+if(TARGET cloudcurves_cli)
+  add_test(NAME Install.ConsumerProject
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.sh ${PROJECT_BINARY_DIR} $<TARGET_FILE:cloudcurves_cli>)
+  set_tests_properties(Install.ConsumerProject PROPERTIES TIMEOUT 600)
+endif()
