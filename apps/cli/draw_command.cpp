@@ -61,13 +61,7 @@ int run_draw(const DrawCommandOptions& o, const GlobalOptions& global) {
     if (drawn.status == CurveStatus::partial)
       warn(global, o.design + ": /polylines/" + std::to_string(c) + ": " + std::to_string(drawn.missed) +
                        " node(s) missed the cloud and were dropped");
-    ExportedCurve curve;
-    curve.id = design[c].id;
-    curve.status = to_string(drawn.status);
-    for (const auto& p : drawn.points) curve.points.push_back(p + cloud.origin);
-    curve.spline = drawn.spline;
-    for (auto& p : curve.spline.control) p += cloud.origin;
-    curves.push_back(std::move(curve));
+    curves.push_back(exported_curve(drawn, cloud.origin, design[c].id));
   }
   CurveExportOptions export_options;
   export_options.background = &cloud;

@@ -62,7 +62,6 @@ CurveStore::Drawn CurveStore::draw(const CurveSpec& spec, std::uint64_t revision
     hj.push_back(h.status == ProjectionStatus::miss ? nlohmann::json(nullptr) : app::vec3_json(h.point + origin));
   j["handles"] = std::move(hj);
 
-  std::vector<Vec3d> points;
   if (spec.vertices.size() < 2) {
     j["status"] = "incomplete";
     j["message"] = "a curve needs at least 2 vertices";
@@ -70,19 +69,14 @@ CurveStore::Drawn CurveStore::draw(const CurveSpec& spec, std::uint64_t revision
     j["gaps"] = nlohmann::json::array();
     j["capped"] = false;
   } else {
-    DesignPolyline design;
-    for (const Ray& r : rays) {
-      design.vertices.push_back(r.origin);
-      design.directions.push_back(r.direction);
-    }
     DrawnCurve drawn;
     try {
-      drawn = draw_curve(context_, design, options);
+      drawn = draw_curve(context_, design_from_rays(rays), options);
     } catch (const Error& e) {
       throw HttpError(422, e.what(), "/vertices");
     }
-    for (const auto& p : drawn.points) points.push_back(p + origin);
-    j["status"] = to_string(drawn.status);
+    out.curve = exported_curve(drawn, origin, spec.id);
+    j["status"] = out.curve.status;
     j["message"] = drawn.status == CurveStatus::failed ? "the curve misses the cloud (fewer than 2 nodes hit it)"
                    : drawn.status == CurveStatus::partial
                        ? std::to_string(drawn.missed) + " node(s) missed the cloud and were dropped"
@@ -90,14 +84,9 @@ CurveStore::Drawn CurveStore::draw(const CurveSpec& spec, std::uint64_t revision
     j["missed"] = drawn.missed;
     j["gaps"] = drawn.gaps;
     j["capped"] = drawn.capped;
-    if (points.size() >= 2) {
-      out.curve.id = spec.id;
-      out.curve.status = to_string(drawn.status);
-      out.curve.points = points;
-      out.curve.spline = drawn.spline;
-      for (auto& c : out.curve.spline.control) c += origin;
-    }
+    if (out.curve.points.size() < 2) out.curve = ExportedCurve{};  // nothing to export
   }
+  const std::vector<Vec3d>& points = out.curve.points;
   double length = 0;
   for (std::size_t i = 1; i < points.size(); ++i) length += (points[i] - points[i - 1]).norm();
   j["length"] = length;

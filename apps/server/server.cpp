@@ -4,15 +4,12 @@
 #include <cloudcurves/export/curves.h>
 #include <cloudcurves/index/kdtree.h>
 #include <cloudcurves/project/projection.h>
-#include <stdlib.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <httplib.h>
 #include <new>
 #include <sstream>
@@ -29,8 +26,6 @@
 #include "requests.h"
 
 namespace cloudcurves::server {
-
-namespace fs = std::filesystem;
 
 namespace {
 
@@ -113,12 +108,9 @@ struct Server::Impl {
   const AssetTable* assets;
   GuardedHttpServer http;
   AccessPolicy access;
-  fs::path scratch;  // private temporary folder for exports
-  std::atomic<std::uint64_t> export_counter{0};
   std::atomic<int> port{-1};
   std::atomic<bool> stopped{false};
   std::thread thread;
-  std::once_flag scratch_once;
 
   Impl(Cloud c, std::string n, ServerOptions o)
       : options(std::move(o)),
@@ -141,11 +133,6 @@ struct Server::Impl {
       if (backend) features = std::make_unique<FeatureJobs>(std::move(backend));
     }
     routes();
-  }
-
-  ~Impl() {
-    std::error_code ec;
-    if (!scratch.empty()) fs::remove_all(scratch, ec);
   }
 
   // Runs a handler, turning exceptions into JSON errors; the server keeps running whatever it
@@ -211,15 +198,6 @@ struct Server::Impl {
     return refused ? httplib::Server::HandlerResponse::Handled : httplib::Server::HandlerResponse::Unhandled;
   }
 
-  const std::string& scratch_dir() {
-    std::call_once(scratch_once, [this] {
-      std::string templ = (fs::temp_directory_path() / "cloudcurves-serve-XXXXXX").string();
-      if (mkdtemp(templ.data()) == nullptr) throw Error("serve: cannot create a temporary folder for exports");
-      scratch = templ;
-    });
-    return scratch.native();
-  }
-
   nlohmann::json info() const {
     const Box3d box = bounding_box(cloud);
     nlohmann::json fields = nlohmann::json::array();
@@ -269,20 +247,12 @@ struct Server::Impl {
       }
     }
     if (list.empty()) throw HttpError(409, "nothing to export: no curve has 2 or more points yet");
-    const fs::path file = fs::path(scratch_dir()) / ("export-" + std::to_string(export_counter++) + "." + format);
     CurveExportOptions eo;
     eo.background = &cloud;
     eo.json_extra = nlohmann::json{{"cloud", name}}.dump();
-    write_curves(file.string(), list, eo);
-    std::string bytes;
-    {
-      std::ifstream in(file, std::ios::binary);
-      std::stringstream ss;
-      ss << in.rdbuf();
-      bytes = ss.str();
-    }
-    std::error_code ec;
-    fs::remove(file, ec);
+    std::ostringstream out;
+    write_curves(out, "curves." + format, list, eo);
+    const std::string bytes = out.str();
     const char* mime = format == "json"  ? kJson
                        : format == "svg" ? "image/svg+xml"
                        : format == "dxf" ? "application/dxf"

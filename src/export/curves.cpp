@@ -182,25 +182,61 @@ void write_dxf(std::ostream& out, const std::vector<ExportedCurve>& curves) {
   group(0, "EOF");
 }
 
+// The polylines of OBJ and PLY output, after the checks.
+std::vector<Polyline> polylines_of(const std::string& path, const std::vector<ExportedCurve>& curves) {
+  if (curves.empty()) throw Error(path + ": no curves to write");
+  std::vector<Polyline> lines;
+  for (const auto& c : curves) lines.push_back({c.points});
+  return lines;
+}
+
+void check_text_extension(const std::string& path, const std::string& ext) {
+  if (ext != ".json" && ext != ".svg" && ext != ".dxf")
+    throw Error(path + ": unknown curve output extension '" + ext + "' (expected .obj .ply .json .svg .dxf)");
+}
+
+void write_text(std::ostream& out, const std::string& ext, const std::vector<ExportedCurve>& curves,
+                const CurveExportOptions& options) {
+  if (ext == ".json") write_json(out, curves, options);
+  if (ext == ".svg") write_svg(out, curves, options);
+  if (ext == ".dxf") write_dxf(out, curves);
+}
+
 }  // namespace
+
+ExportedCurve exported_curve(const DrawnCurve& drawn, const Vec3d& origin, std::string id) {
+  ExportedCurve curve;
+  curve.id = std::move(id);
+  curve.status = to_string(drawn.status);
+  for (const auto& p : drawn.points) curve.points.push_back(p + origin);
+  curve.spline = drawn.spline;
+  for (auto& p : curve.spline.control) p += origin;
+  return curve;
+}
 
 void write_curves(const std::string& path, const std::vector<ExportedCurve>& curves, const CurveExportOptions& options) {
   const std::string ext = extension(path);
   check_curves(path, curves);
   if (ext == ".obj" || ext == ".ply") {
-    if (curves.empty()) throw Error(path + ": no curves to write");
-    std::vector<Polyline> lines;
-    for (const auto& c : curves) lines.push_back({c.points});
-    write_polylines(path, lines);
+    write_polylines(path, polylines_of(path, curves));
     return;
   }
-  if (ext != ".json" && ext != ".svg" && ext != ".dxf")
-    throw Error(path + ": unknown curve output extension '" + ext + "' (expected .obj .ply .json .svg .dxf)");
+  check_text_extension(path, ext);
   io_detail::AtomicFile file(path, /*binary=*/false);
-  if (ext == ".json") write_json(file.stream(), curves, options);
-  if (ext == ".svg") write_svg(file.stream(), curves, options);
-  if (ext == ".dxf") write_dxf(file.stream(), curves);
+  write_text(file.stream(), ext, curves, options);
   file.commit();
+}
+
+void write_curves(std::ostream& out, const std::string& name, const std::vector<ExportedCurve>& curves,
+                  const CurveExportOptions& options) {
+  const std::string ext = extension(name);
+  check_curves(name, curves);
+  if (ext == ".obj" || ext == ".ply") {
+    write_polylines(out, name, polylines_of(name, curves));
+    return;
+  }
+  check_text_extension(name, ext);
+  write_text(out, ext, curves, options);
 }
 
 }  // namespace cloudcurves

@@ -407,10 +407,8 @@ std::vector<Polyline> read_ply_polylines(std::istream& in, const std::string& pa
   return polylines;
 }
 
-}  // namespace
-
-void write_polylines(const std::string& path, const std::vector<Polyline>& polylines) {
-  const std::string ext = lower_extension(path);
+// The checks of write_polylines, before anything is written; the vertex count.
+std::size_t checked_vertices(const std::string& path, const std::string& ext, const std::vector<Polyline>& polylines) {
   if (ext != ".obj" && ext != ".ply")
     throw Error("write_polylines: " + path + ": unknown polyline extension '" + ext + "' (expected .obj or .ply)");
   std::size_t vertices = 0;
@@ -427,10 +425,28 @@ void write_polylines(const std::string& path, const std::vector<Polyline>& polyl
   }
   if (ext == ".ply" && vertices > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
     throw Error("write_polylines: " + path + ": " + std::to_string(vertices) + " vertices exceed PLY int indices");
+  return vertices;
+}
+
+void write_checked(std::ostream& out, const std::string& ext, const std::vector<Polyline>& polylines,
+                   std::size_t vertices) {
+  if (ext == ".obj") write_obj_polylines(out, polylines, vertices);
+  else write_ply_polylines(out, polylines, vertices);
+}
+
+}  // namespace
+
+void write_polylines(const std::string& path, const std::vector<Polyline>& polylines) {
+  const std::string ext = lower_extension(path);
+  const std::size_t vertices = checked_vertices(path, ext, polylines);
   io_detail::AtomicFile file(path);
-  if (ext == ".obj") write_obj_polylines(file.stream(), polylines, vertices);
-  else write_ply_polylines(file.stream(), polylines, vertices);
+  write_checked(file.stream(), ext, polylines, vertices);
   file.commit();
+}
+
+void write_polylines(std::ostream& out, const std::string& name, const std::vector<Polyline>& polylines) {
+  const std::string ext = lower_extension(name);
+  write_checked(out, ext, polylines, checked_vertices(name, ext, polylines));
 }
 
 std::vector<Polyline> read_polylines(const std::string& path) {

@@ -4,8 +4,10 @@
 // (R12 3D polylines, which every CAD program reads). The format follows the extension.
 // Coordinates are world coordinates. Written atomically; throws Error on bad input.
 #include <cloudcurves/core/cloud.h>
+#include <cloudcurves/draw/draw_curve.h>
 #include <cloudcurves/spline/bspline.h>
 
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -28,9 +30,18 @@ struct CurveExportOptions {
   std::string json_extra;        // a JSON object as text, or empty
 };
 
+// A drawn curve (cloud local frame) for the writers: its points and spline moved to world
+// coordinates (+ origin, the cloud's), its status named, its id `id`. Points stay empty for a
+// failed curve.
+ExportedCurve exported_curve(const DrawnCurve& drawn, const Vec3d& origin, std::string id = {});
+
 // Extensions: .obj .ply .json .svg .dxf. An empty list writes a valid empty file (except for
 // OBJ/PLY, which need at least one curve: Error).
 void write_curves(const std::string& path, const std::vector<ExportedCurve>& curves,
+                  const CurveExportOptions& options = {});
+// The same bytes into `out` (a server's answer, say); `name`'s extension picks the format and
+// messages name it. Nothing is written when a check fails.
+void write_curves(std::ostream& out, const std::string& name, const std::vector<ExportedCurve>& curves,
                   const CurveExportOptions& options = {});
 
 }  // namespace cloudcurves
