@@ -376,6 +376,7 @@ TEST_F(Serve, FeatureEndpointsAnswer501WithoutABackend) {
   expect_error(client().Get("/api/features"), 501, "", "not available");
   expect_error(post("/api/features", R"({"sigma": 0.3})"), 501, "", "not available");
   expect_error(client().Get("/api/features/jobs/1"), 501);
+  expect_error(client().Get("/api/features/lines.json"), 501);
 }
 
 TEST_F(Serve, SeveralClientsAtOnce) {
@@ -452,9 +453,17 @@ struct GatedBackend : srv::FeatureBackend {
     std::unique_lock<std::mutex> lock(m);
     while (!released && !cancelled) cv.wait_for(lock, std::chrono::milliseconds(5));
     if (params.sigma > 5) throw cloudcurves::Error("sigma too large for this test backend");
+    const auto line = [](cloudcurves::FeatureType type, std::vector<cloudcurves::Vec3d> points, double strength) {
+      cloudcurves::FeatureLine l;  // the library's line: local frame (the plane's origin is 0)
+      l.type = type;
+      l.polyline = std::move(points);
+      l.mean_curvature = strength;
+      return l;
+    };
     srv::FeatureResult r;
-    r.lines.push_back({"ridge", {{10, 10, 0}, {20, 10, 0}, {30, 12, 0}}, params.sigma});
-    r.lines.push_back({"valley", {{10, 50, 0}, {40, 50, 0}}, -params.sigma});
+    r.lines.lines.push_back(line(cloudcurves::FeatureType::ridge, {{10, 10, 0}, {20, 10, 0}, {30, 12, 0}}, params.sigma));
+    r.lines.lines.push_back(line(cloudcurves::FeatureType::valley, {{10, 50, 0}, {40, 50, 0}}, -params.sigma));
+    r.lines.lines.push_back(line(cloudcurves::FeatureType::ridge, {{5, 5, 0}}, 1));  // too short: not shown
     return r;
   }
   void release() {
@@ -529,6 +538,11 @@ TEST_F(Serve, FeatureJobsRunBesideOtherRequests) {
   };
   EXPECT_EQ(count_l(client().Get("/api/export?format=obj")->body), 3u);
   EXPECT_EQ(count_l(client().Get("/api/export?format=obj&lines=0")->body), 1u);
+  // And as lines.json, every line of the result, with the parameters block.
+  const json lines_json = body(client().Get("/api/features/lines.json"));
+  EXPECT_EQ(lines_json["lines"].size(), 3u);
+  EXPECT_EQ(lines_json["parameters"]["cloud"], "plane.xyz");
+  EXPECT_EQ(lines_json["lines"][1]["type"], "valley");
   // A job whose backend throws fails with the message.
   r = post("/api/features", R"({"sigma": 8})");
   const std::uint64_t third = body(r)["job"];
@@ -632,6 +646,16 @@ TEST(ServeFeatures, TheLibraryBackendFindsTheEdgesOfABox) {
   ASSERT_EQ(second["state"], "done");
   EXPECT_NEAR(second["sigma"].get<double>(), 2 * first["automatic_sigma"].get<double>(), 1e-9);
   EXPECT_LT(second["seconds"].get<double>(), first["seconds"].get<double>());  // estimates reused
+  // lines.json as the CLI writes it: the library builds the document and its parameters.
+  auto lines_json = c.Get("/api/features/lines.json");
+  ASSERT_TRUE(lines_json);
+  ASSERT_EQ(lines_json->status, 200);
+  const json doc = json::parse(lines_json->body);
+  EXPECT_EQ(doc["parameters"]["cloud"], "box.ply");
+  EXPECT_EQ(doc["parameters"]["neighbours"], 30);
+  EXPECT_EQ(doc["parameters"]["junctions"], "continue");
+  EXPECT_NEAR(doc["parameters"]["sigma"].get<double>(), second["sigma"].get<double>(), 0);
+  EXPECT_EQ(doc["report"]["sigma"], doc["parameters"]["sigma"]);
   auto bad = c.Post("/api/features", R"({"sigma_factor": 1000})", kJsonType.c_str());
   ASSERT_TRUE(bad);
   EXPECT_EQ(bad->status, 400);

@@ -132,28 +132,11 @@ int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
     warn(global, o.cloud + ": left out " + std::to_string(pipeline.outliers()) +
                      " stray points (isolated, or off the surface of their neighbours; --keep-outliers keeps them)");
 
-  nlohmann::json parameters = {{"cloud", o.cloud},
-                               {"neighbours", estimate.neighbours},
-                               {"select_angle_deg", estimate.select_angle_deg},
-                               {"smoothing_iterations", pipeline.field(estimate).smoothing_iterations},
-                               {"smoothing_adaptive", estimate.adaptive_smoothing},
-                               {"noise_ratio", pipeline.field(estimate).noise_ratio},
-                               {"sigma", result.report.sigma},
-                               {"strength", lines.prominence ? "prominence" : "curvature"},
-                               {"outliers_removed", pipeline.outliers()},
-                               {"noise_sigma", pipeline.noise().sigma},
-                               {"denoised", pipeline.denoised()},
-                               {"sigma_automatic", result.report.automatic_sigma},
-                               {"axes", lines.axes},
-                               {"slice", result.report.slice},
-                               {"slice_spacings", lines.slice_spacings},
-                               {"max_axis_angle_deg", lines.max_axis_angle_deg},
-                               {"sharp", result.report.sharp},
-                               {"close_open_ends", lines.close_open_ends},
-                               {"junctions", o.junctions}};
+  FeatureParameters parameters = pipeline.parameters(estimate, lines, result);
+  parameters.cloud = o.cloud;
   FeatureExportOptions out;
   out.dxf = o.dxf;
-  out.parameters_json = parameters.dump();
+  out.parameters = &parameters;
   t0 = std::chrono::steady_clock::now();
   write_feature_lines(folder.staging(), cloud, result, out);
   if (!o.no_svg) {

@@ -50,26 +50,15 @@ class LibraryFeatureBackend : public FeatureBackend {
       o.sigma = p.sigma;
     } else {
       // Automatic, scaled by the panel's factor: the slider needs no units.
-      const CurvatureField& f = pipeline_->field(estimate);
-      const Cloud& work = pipeline_->working_cloud();
-      const FeatureInput input{f.size(), work.points.data(), f.k1.data(), f.k2.data(),
-                               f.d1.data(), f.d2.data(), f.kept.spacing.data()};
-      const SigmaChoice auto_sigma = automatic_sigma(input, pipeline_->spacing(), o.automatic);
+      const SigmaChoice auto_sigma = pipeline_->automatic_sigma(estimate, o.automatic);
       o.sigma = auto_sigma.sigma * p.sigma_factor;
       result.automatic_sigma = auto_sigma.sigma;
     }
-    const FeatureLines lines = pipeline_->extract(estimate, o, [&](std::string_view stage, double f) {
+    result.lines = pipeline_->extract(estimate, o, [&](std::string_view stage, double f) {
       report(progress, stage, 0.8 + 0.2 * f);
     });
-    result.sigma = lines.report.sigma;
-    for (const auto& l : lines.lines) {
-      server::FeatureLine out;
-      out.kind = to_string(l.type);
-      out.sharp = l.sharp;
-      out.strength = l.mean_curvature;
-      for (const Vec3d& q : l.polyline) out.points.push_back(cloud_.origin + q);
-      if (out.points.size() >= 2) result.lines.push_back(std::move(out));
-    }
+    result.parameters = pipeline_->parameters(estimate, o, result.lines);
+    result.sigma = result.lines.report.sigma;
     return result;
   }
 

@@ -3,11 +3,12 @@
 // extraction as background jobs (newest parameters win: starting a job cancels the one running),
 // reports their progress and keeps the last finished result for display and export. What a job
 // computes is a FeatureBackend; a build without one answers the /api/features endpoints with 501.
-//
-// To connect Part B: implement FeatureBackend::extract over the library's feature functions and
-// return a factory from make_feature_backend() in feature_jobs.cpp (or pass one in ServerOptions).
+// feature_backend.cpp is this build's backend, over FeaturePipeline; tests may pass another in
+// ServerOptions.
 #include <cloudcurves/core/cloud.h>
 #include <cloudcurves/core/progress.h>
+#include <cloudcurves/features/feature_lines.h>
+#include <cloudcurves/features/feature_pipeline.h>
 #include <cloudcurves/index/kdtree.h>
 
 #include <atomic>
@@ -25,15 +26,9 @@
 
 namespace cloudcurves::server {
 
-struct FeatureLine {
-  std::string kind;           // "ridge" or "valley"
-  std::vector<Vec3d> points;  // world coordinates, at least 2
-  double strength = 0;        // B.7.2 mean curvature magnitude K(l), for line weights
-  bool sharp = false;         // K(l) above the sharp threshold (drawn thick)
-};
-
 struct FeatureResult {
-  std::vector<FeatureLine> lines;
+  FeatureLines lines;              // the library's lines (local frame) and report
+  FeatureParameters parameters;    // as lines.json records them (cloud: the server fills it in)
   double sigma = 0;            // the threshold used
   double automatic_sigma = 0;  // the automatic threshold, when sigma was automatic
 };
@@ -56,8 +51,7 @@ class FeatureBackend {
 // which outlive it.
 using FeatureBackendFactory = std::function<std::unique_ptr<FeatureBackend>(const Cloud& cloud, const KdTree& tree)>;
 
-// The factory of this build: the library's estimate_curvature + extract_feature_lines
-// (feature_backend.cpp).
+// The factory of this build: the library's FeaturePipeline (feature_backend.cpp).
 FeatureBackendFactory make_feature_backend();
 
 enum class JobState { running, done, failed, cancelled };

@@ -2,6 +2,7 @@
 
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/export/curves.h>
+#include <cloudcurves/export/feature_export.h>
 #include <cloudcurves/index/kdtree.h>
 #include <cloudcurves/project/projection.h>
 
@@ -77,16 +78,19 @@ std::vector<std::string> split_ids(const std::string& s) {
   return ids;
 }
 
-nlohmann::json job_json(const JobSnapshot& s) {
+// Feature lines go out in world coordinates: the cloud's origin + the library's local points.
+nlohmann::json job_json(const JobSnapshot& s, const Vec3d& origin) {
   nlohmann::json j = {{"id", s.id},         {"state", to_string(s.state)}, {"stage", s.stage},
                       {"progress", s.progress}, {"seconds", s.seconds},     {"params", params_json(s.params)}};
   if (!s.error.empty()) j["error"] = s.error;
   if (s.result) {
     nlohmann::json lines = nlohmann::json::array();
-    for (const FeatureLine& l : s.result->lines) {
+    for (const FeatureLine& l : s.result->lines.lines) {
+      if (l.polyline.size() < 2) continue;
       nlohmann::json pts = nlohmann::json::array();
-      for (const auto& p : l.points) pts.push_back(app::vec3_json(p));
-      lines.push_back({{"kind", l.kind}, {"strength", l.strength}, {"sharp", l.sharp}, {"points", std::move(pts)}});
+      for (const Vec3d& q : l.polyline) pts.push_back(app::vec3_json(origin + q));
+      lines.push_back({{"kind", to_string(l.type)}, {"strength", l.mean_curvature}, {"sharp", l.sharp},
+                       {"points", std::move(pts)}});
     }
     j["lines"] = std::move(lines);
     j["sigma"] = s.result->sigma;
@@ -237,11 +241,12 @@ struct Server::Impl {
       JobSnapshot s;
       if (features->latest_done(s) && s.result) {
         std::size_t k = 0;
-        for (const FeatureLine& l : s.result->lines) {
+        for (const FeatureLine& l : s.result->lines.lines) {
+          if (l.polyline.size() < 2) continue;
           ExportedCurve c;
-          c.id = l.kind + "_" + std::to_string(k++);
-          c.points = l.points;
-          c.status = l.kind;
+          c.status = to_string(l.type);
+          c.id = c.status + "_" + std::to_string(k++);
+          for (const Vec3d& q : l.polyline) c.points.push_back(cloud.origin + q);
           list.push_back(std::move(c));
         }
       }
@@ -374,7 +379,18 @@ struct Server::Impl {
       JobSnapshot snap;
       if (!features->snapshot(std::stoull(req.matches[1]), snap))
         throw HttpError(404, "no feature job " + std::string(req.matches[1]));
-      send_json(res, job_json(snap));
+      send_json(res, job_json(snap, cloud.origin));
+    }));
+    // The latest finished job's lines as `cloudcurves features` writes lines.json: the same
+    // document, parameters included, for the same parameters.
+    s.Get("/api/features/lines.json", guard([this](const httplib::Request&, httplib::Response& res) {
+      features_or_501();
+      JobSnapshot latest;
+      if (!features->latest_done(latest) || !latest.result) throw HttpError(409, "no finished feature job yet");
+      FeatureParameters parameters = latest.result->parameters;
+      parameters.cloud = name;
+      res.set_header("Content-Disposition", "attachment; filename=\"lines.json\"");
+      res.set_content(feature_lines_json(cloud, latest.result->lines, &parameters), kJson);
     }));
     s.Delete("/api/features/jobs/([0-9]{1,18})", guard([this](const httplib::Request& req, httplib::Response& res) {
       features_or_501();

@@ -26,6 +26,28 @@ std::vector<Polyline> polylines_of(const Cloud& cloud, const FeatureLines& lines
   return out;
 }
 
+nlohmann::json parameters_json(const FeatureParameters& p) {
+  return {{"cloud", p.cloud},
+          {"neighbours", p.neighbours},
+          {"select_angle_deg", p.select_angle_deg},
+          {"smoothing_iterations", p.smoothing_iterations},
+          {"smoothing_adaptive", p.smoothing_adaptive},
+          {"noise_ratio", p.noise_ratio},
+          {"sigma", p.sigma},
+          {"strength", p.prominence ? "prominence" : "curvature"},
+          {"outliers_removed", p.outliers_removed},
+          {"noise_sigma", p.noise_sigma},
+          {"denoised", p.denoised},
+          {"sigma_automatic", p.sigma_automatic},
+          {"axes", p.axes},
+          {"slice", p.slice},
+          {"slice_spacings", p.slice_spacings},
+          {"max_axis_angle_deg", p.max_axis_angle_deg},
+          {"sharp", p.sharp},
+          {"close_open_ends", p.close_open_ends},
+          {"junctions", p.junctions == JunctionRule::split ? "split" : "continue"}};
+}
+
 const char* layer_of(const FeatureLine& line) {
   if (line.type == FeatureType::ridge) return line.sharp ? "RIDGES_SHARP" : "RIDGES";
   return line.sharp ? "VALLEYS_SHARP" : "VALLEYS";
@@ -33,15 +55,9 @@ const char* layer_of(const FeatureLine& line) {
 
 }  // namespace
 
-std::string feature_lines_json(const Cloud& cloud, const FeatureLines& lines, const std::string& parameters_json) {
+std::string feature_lines_json(const Cloud& cloud, const FeatureLines& lines, const FeatureParameters* parameters) {
   nlohmann::json root;
-  if (!parameters_json.empty()) {
-    try {
-      root["parameters"] = nlohmann::json::parse(parameters_json);
-    } catch (const nlohmann::json::exception& e) {
-      throw Error(std::string("feature_lines_json: parameters_json is not JSON: ") + e.what());
-    }
-  }
+  if (parameters != nullptr) root["parameters"] = parameters_json(*parameters);
   const FeatureLineReport& r = lines.report;
   root["report"] = {{"sigma", r.sigma},
                     {"sigma_automatic", r.automatic_sigma},
@@ -94,7 +110,7 @@ void write_feature_lines(const std::string& folder, const Cloud& cloud, const Fe
   std::filesystem::create_directories(folder, ec);
   if (ec || !std::filesystem::is_directory(folder))
     throw Error(folder + ": cannot create the output folder" + (ec ? ": " + ec.message() : std::string()));
-  const std::string json = feature_lines_json(cloud, lines, options.parameters_json);  // before any file
+  const std::string json = feature_lines_json(cloud, lines, options.parameters);  // before any file
   const std::filesystem::path dir(folder);
   write_polylines((dir / "ridges.obj").string(), polylines_of(cloud, lines, FeatureType::ridge));
   write_polylines((dir / "valleys.obj").string(), polylines_of(cloud, lines, FeatureType::valley));

@@ -93,6 +93,13 @@ const CurvatureField& FeaturePipeline::field(const CurvatureOptions& options, co
   return *field_;
 }
 
+SigmaChoice FeaturePipeline::automatic_sigma(const CurvatureOptions& estimate, const AutomaticSigmaOptions& options) {
+  const CurvatureField& f = field(estimate);
+  const FeatureInput input{work_.size(), work_.points.data(), f.k1.data(), f.k2.data(),
+                           f.d1.data(), f.d2.data(), f.kept.spacing.data()};
+  return cloudcurves::automatic_sigma(input, spacing_, options);
+}
+
 FeatureLines FeaturePipeline::extract(const CurvatureOptions& estimate, const FeatureLineOptions& lines,
                                       const ProgressFn& progress) {
   validate(lines, "features");
@@ -103,6 +110,31 @@ FeatureLines FeaturePipeline::extract(const CurvatureOptions& estimate, const Fe
   for (FeatureLine& line : result.lines)
     for (std::uint32_t& p : line.points) p = kept_[p];
   return result;
+}
+
+FeatureParameters FeaturePipeline::parameters(const CurvatureOptions& estimate, const FeatureLineOptions& lines,
+                                              const FeatureLines& result) {
+  const CurvatureField& f = field(estimate);
+  FeatureParameters p;
+  p.neighbours = estimate.neighbours;
+  p.select_angle_deg = estimate.select_angle_deg;
+  p.smoothing_iterations = f.smoothing_iterations;
+  p.smoothing_adaptive = estimate.adaptive_smoothing;
+  p.noise_ratio = f.noise_ratio;
+  p.sigma = result.report.sigma;
+  p.sigma_automatic = result.report.automatic_sigma;
+  p.prominence = lines.prominence;
+  p.outliers_removed = dropped_;
+  p.noise_sigma = noise_.sigma;
+  p.denoised = denoised_;
+  p.axes = lines.axes;
+  p.slice = result.report.slice;
+  p.slice_spacings = lines.slice_spacings;
+  p.max_axis_angle_deg = lines.max_axis_angle_deg;
+  p.sharp = result.report.sharp;
+  p.close_open_ends = lines.close_open_ends;
+  p.junctions = lines.junctions;
+  return p;
 }
 
 std::vector<float> FeaturePipeline::curvature_per_point() const {

@@ -5,6 +5,9 @@
 // polylines on the layers RIDGES_SHARP, RIDGES, VALLEYS_SHARP and VALLEYS). World coordinates.
 #include <cloudcurves/core/cloud.h>
 #include <cloudcurves/features/feature_lines.h>
+#include <cloudcurves/features/feature_pipeline.h>
+
+#include <ostream>
 
 #include <string>
 
@@ -12,17 +15,17 @@ namespace cloudcurves {
 
 struct FeatureExportOptions {
   bool dxf = false;             // also write lines.dxf
-  std::string parameters_json;  // a JSON object (text) stored as "parameters" in lines.json
+  const FeatureParameters* parameters = nullptr;  // stored as "parameters" in lines.json; null: none
 };
 
 // Writes into `folder` (created if missing). Each file is written atomically; an empty result
 // gives empty but valid files. `cloud` is the one the lines were extracted from (its origin turns
 // local coordinates into world ones, its input_order maps point indices back to the source
-// file's order). Throws Error naming the file for I/O failures and bad parameters_json.
+// file's order). Throws Error naming the file for I/O failures.
 void write_feature_lines(const std::string& folder, const Cloud& cloud, const FeatureLines& lines,
                          const FeatureExportOptions& options = {});
 
-// The JSON document of lines.json, as text (2-space indent).
-std::string feature_lines_json(const Cloud& cloud, const FeatureLines& lines, const std::string& parameters_json = "");
+// The JSON document of lines.json, as text (2-space indent); `parameters` null: no "parameters".
+std::string feature_lines_json(const Cloud& cloud, const FeatureLines& lines, const FeatureParameters* parameters = nullptr);
 
 }  // namespace cloudcurves

@@ -1,7 +1,8 @@
 #pragma once
 // What feature-line extraction (method.md B.5-B.8) reads per point: views of arrays with one entry per
-// cloud point, in the cloud's order, as estimate_curvature produces them (see
-// feature_input_from). Views, not copies: the arrays must outlive every call that takes them.
+// cloud point, in the cloud's order, as estimate_curvature produces them. The low-level stages
+// take it; front ends call FeaturePipeline (feature_pipeline.h), which builds it. Views, not
+// copies: the arrays must outlive every call that takes them.
 #include <cloudcurves/core/cloud.h>
 
 #include <cstddef>

@@ -8,10 +8,12 @@
 #include <cloudcurves/estimate/denoise.h>
 #include <cloudcurves/estimate/outliers.h>
 #include <cloudcurves/features/feature_lines.h>
+#include <cloudcurves/features/feature_points.h>
 #include <cloudcurves/index/kdtree.h>
 
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace cloudcurves {
@@ -25,6 +27,32 @@ struct FeatureCleaning {
   double noise_sigma = 0;       // the noise, cloud units; 0: measured
   double denoise_min_radius_spacings = 6;  // the denoising disc: at least this x spacing
   DenoiseOptions denoising;     // its sigma is the noise above
+};
+
+// What a run used, as lines.json's "parameters" records it (feature_export.h writes it): the
+// options asked for and the values the pipeline chose (spacing-derived slice, automatic sigma,
+// smoothing from the noise, stray points left out). Every front end takes it from
+// FeaturePipeline::parameters, so their lines.json files agree.
+struct FeatureParameters {
+  std::string cloud;  // the cloud as the caller names it (a path, a file name)
+  int neighbours = 0;
+  double select_angle_deg = 0;
+  int smoothing_iterations = 0;
+  bool smoothing_adaptive = false;
+  double noise_ratio = 0;
+  double sigma = 0;
+  bool sigma_automatic = false;
+  bool prominence = true;  // "strength": prominence or curvature
+  std::size_t outliers_removed = 0;
+  double noise_sigma = 0;
+  bool denoised = false;
+  std::string axes;
+  double slice = 0;
+  double slice_spacings = 0;
+  double max_axis_angle_deg = 0;
+  double sharp = 0;
+  bool close_open_ends = true;
+  JunctionRule junctions = JunctionRule::continue_;
 };
 
 class FeaturePipeline {
@@ -53,10 +81,19 @@ class FeaturePipeline {
   // `options` differ from the last call's.
   const CurvatureField& field(const CurvatureOptions& options, const ProgressFn& progress = {});
 
+  // The automatic threshold (automatic_sigma of feature_points.h) over the working cloud's
+  // estimates for `estimate`, without extracting lines: for a front end that scales it.
+  SigmaChoice automatic_sigma(const CurvatureOptions& estimate, const AutomaticSigmaOptions& options = {});
+
   // The lines; their point indices refer to cloud(). Progress: the estimate's stages (when they
   // run), then the lines'.
   FeatureLines extract(const CurvatureOptions& estimate, const FeatureLineOptions& lines,
                        const ProgressFn& progress = {});
+
+  // The parameters of a run: `estimate` and `lines` as passed to extract(), `result` what it
+  // returned (its report holds the sigma, slice and sharp threshold used).
+  FeatureParameters parameters(const CurvatureOptions& estimate, const FeatureLineOptions& lines,
+                               const FeatureLines& result);
 
   // Per point of cloud(), from the last field: kappa (feature_curvature; NaN for stray points and
   // failed estimates) and the oriented normals (NaN likewise).
