@@ -21,6 +21,12 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(liblzf REQUIRED)  # PCD binary_compressed (BSD licence)
 find_package(ZLIB REQUIRED)    # deflate for the PNG shading of illustrations
 
+# One version: include/cloudcurves/core/version.h must say what project() says.
+file(STRINGS ${PROJECT_SOURCE_DIR}/include/cloudcurves/core/version.h CLOUDCURVES_VERSION_LINE REGEX "kVersion = ")
+if(NOT CLOUDCURVES_VERSION_LINE MATCHES "\"${PROJECT_VERSION}\"")
+  message(FATAL_ERROR "include/cloudcurves/core/version.h (${CLOUDCURVES_VERSION_LINE}) differs from project VERSION ${PROJECT_VERSION}")
+endif()
+
 include(GNUInstallDirs)
 
 # Warnings and sanitizers through an interface target, never global flags.

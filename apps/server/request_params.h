@@ -21,10 +21,10 @@ struct CurveSpec {
   std::string id;                   // valid_curve_id; empty on create: the store names it
   std::vector<Vec3d> vertices;      // world coordinates; 0 or 1 vertices is an incomplete curve
   std::vector<Vec3d> directions;    // one per vertex
-  DrawMode mode = DrawMode::smooth_spline;
-  double gamma = 0.5;
-  int degree = 3;
-  ProjectionMethod method = ProjectionMethod::robust;
+  DrawMode mode = DrawOptions{}.mode;  // the library's defaults, as the CLI's draw
+  double gamma = DrawOptions{}.gamma;
+  int degree = DrawOptions{}.degree;
+  ProjectionMethod method = ProjectionOptions{}.method;
 };
 
 // 1 to 64 of A-Z a-z 0-9 _ . - (so an id is safe in a URL path and a file name).

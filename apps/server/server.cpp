@@ -1,6 +1,8 @@
 #include "server.h"
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/version.h>
+#include <cloudcurves/draw/draw_curve.h>
 #include <cloudcurves/export/curves.h>
 #include <cloudcurves/export/feature_export.h>
 #include <cloudcurves/index/kdtree.h>
@@ -216,14 +218,18 @@ struct Server::Impl {
             {"modes", {"explicit", "subdivide", "smooth", "spline", "smooth-spline"}},
             {"methods", {"robust", "paper"}},
             {"formats", {"obj", "ply", "json", "svg", "dxf"}},
-            {"defaults", {{"mode", "smooth-spline"}, {"gamma", 0.5}, {"degree", 3}, {"method", "robust"}}},
+            {"defaults",
+             {{"mode", app::mode_name(DrawOptions{}.mode)},
+              {"gamma", DrawOptions{}.gamma},
+              {"degree", DrawOptions{}.degree},
+              {"method", to_string(ProjectionOptions{}.method)}}},
             {"limits",
              {{"max_body_bytes", options.max_body_bytes},
               {"max_curves", options.max_curves},
               {"max_vertices", options.max_vertices},
               {"max_rays", options.max_rays}}},
             {"features", {{"available", features != nullptr}}},
-            {"version", "0.1.0"}};
+            {"version", kVersion}};
   }
 
   void features_or_501() const {
