@@ -614,7 +614,7 @@ TEST(DrawModes, NamesRoundTrip) {
   for (DrawMode m : {DrawMode::explicit_segments, DrawMode::subdivide, DrawMode::smooth, DrawMode::spline,
                      DrawMode::smooth_spline})
     EXPECT_EQ(parse_draw_mode(to_string(m)), m);
-  EXPECT_NE(error_of([] { parse_draw_mode("bezier"); }).find("mode=\"bezier\""), std::string::npos);
+  EXPECT_NE(error_of([] { parse_draw_mode("bezier"); }).find("unknown mode \"bezier\" (expected explicit, subdivide, smooth, spline or smooth-spline)"), std::string::npos);
   const DesignPolyline d = design_from_rays({{Vec3d(1, 2, 3), Vec3d(0, 0, -1)}, {Vec3d(2, 2, 3), Vec3d(0, 1, -1)}});
   EXPECT_EQ(d.vertices[1], Vec3d(2, 2, 3));
   EXPECT_EQ(d.directions[1], Vec3d(0, 1, -1));

@@ -16,34 +16,6 @@
 
 namespace cloudcurves {
 
-const char* to_string(DrawMode mode) {
-  switch (mode) {
-    case DrawMode::explicit_segments: return "explicit";
-    case DrawMode::subdivide: return "subdivide";
-    case DrawMode::smooth: return "smooth";
-    case DrawMode::spline: return "spline";
-    case DrawMode::smooth_spline: return "smooth_spline";
-  }
-  return "unknown";
-}
-
-DrawMode parse_draw_mode(std::string_view name) {
-  for (DrawMode mode : {DrawMode::explicit_segments, DrawMode::subdivide, DrawMode::smooth, DrawMode::spline,
-                        DrawMode::smooth_spline})
-    if (name == to_string(mode)) return mode;
-  throw Error("parse_draw_mode: mode=\"" + std::string(name) +
-              "\" is not one of explicit, subdivide, smooth, spline, smooth_spline");
-}
-
-const char* to_string(CurveStatus status) {
-  switch (status) {
-    case CurveStatus::complete: return "complete";
-    case CurveStatus::partial: return "partial";
-    case CurveStatus::failed: return "failed";
-  }
-  return "unknown";
-}
-
 DesignPolyline design_from_rays(const std::vector<Ray>& rays) {
   DesignPolyline design;
   design.vertices.reserve(rays.size());

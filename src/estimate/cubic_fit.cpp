@@ -14,16 +14,6 @@
 
 namespace cloudcurves {
 
-const char* status_name(PointStatus status) {
-  switch (status) {
-    case PointStatus::ok: return "ok";
-    case PointStatus::too_few_neighbours: return "too-few-neighbours";
-    case PointStatus::degenerate_normal: return "degenerate-normal";
-    case PointStatus::degenerate_fit: return "degenerate-fit";
-  }
-  return "unknown";
-}
-
 void validate(const CubicFitOptions& o, const char* function) {
   const std::string f = function;
   if (o.min_neighbours < 3)

@@ -45,7 +45,7 @@ nlohmann::json parameters_json(const FeatureParameters& p) {
           {"max_axis_angle_deg", p.max_axis_angle_deg},
           {"sharp", p.sharp},
           {"close_open_ends", p.close_open_ends},
-          {"junctions", p.junctions == JunctionRule::split ? "split" : "continue"}};
+          {"junctions", to_string(p.junctions)}};
 }
 
 const char* layer_of(const FeatureLine& line) {

@@ -64,16 +64,6 @@ std::string svg_number_mm(double v) { return fixed(v) + "mm"; }
 
 }  // namespace
 
-const char* to_string(IllustrationStyle style) {
-  return style == IllustrationStyle::lithic ? "lithic" : "analysis";
-}
-
-IllustrationStyle parse_illustration_style(const std::string& name) {
-  if (name == "lithic") return IllustrationStyle::lithic;
-  if (name == "analysis") return IllustrationStyle::analysis;
-  throw Error("illustration style '" + name + "' is not lithic or analysis");
-}
-
 void validate(const IllustrationOptions& o, const char* f) {
   if (o.views.empty()) throw Error(std::string(f) + ": views is empty (give front, back, left or right)");
   std::set<std::string> seen;

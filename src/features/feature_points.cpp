@@ -31,8 +31,6 @@ void validate(const FeatureInput& input, const char* function) {
                 std::to_string(input.size) + ")");
 }
 
-const char* to_string(FeatureType type) { return type == FeatureType::ridge ? "ridge" : "valley"; }
-
 std::vector<std::uint32_t> feature_points(const FeatureInput& input, FeatureType type, double sigma) {
   validate(input, "feature_points");
   check_sigma(sigma);

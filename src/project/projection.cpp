@@ -17,24 +17,6 @@
 
 namespace cloudcurves {
 
-const char* to_string(ProjectionStatus status) {
-  switch (status) {
-    case ProjectionStatus::converged: return "converged";
-    case ProjectionStatus::cloud_point: return "cloud_point";
-    case ProjectionStatus::iteration_cap: return "iteration_cap";
-    case ProjectionStatus::miss: return "miss";
-  }
-  return "unknown";
-}
-
-const char* to_string(ProjectionMethod method) {
-  switch (method) {
-    case ProjectionMethod::paper: return "paper";
-    case ProjectionMethod::robust: return "robust";
-  }
-  return "unknown";
-}
-
 namespace project_detail {
 
 Vec3d unit_direction(const Ray& ray, const char* function, const std::string& which) {

@@ -30,7 +30,7 @@ enum class DrawMode {
   smooth_spline,      // Definition 6: the same nodes smooth-projected (Definition 4)
 };
 
-// "explicit", "subdivide", "smooth", "spline", "smooth_spline".
+// "explicit", "subdivide", "smooth", "spline", "smooth-spline" (the table of names.h).
 const char* to_string(DrawMode mode);
 // The inverse of to_string; throws Error naming the value and the accepted names.
 DrawMode parse_draw_mode(std::string_view name);
@@ -89,7 +89,7 @@ enum class CurveStatus {
   failed,    // fewer than 2 nodes hit: points is empty
 };
 
-const char* to_string(CurveStatus status);
+const char* to_string(CurveStatus status);  // "complete", "partial", "failed" (names.h)
 
 struct DrawnCurve {
   DrawMode mode = DrawMode::smooth_spline;

@@ -17,7 +17,7 @@ enum class PointStatus : std::uint8_t {
   degenerate_normal = 2,   // no tangent plane (collinear or coincident neighbourhood): NaN normal
   degenerate_fit = 3,      // the least-squares system is singular (e.g. too few usable equations)
 };
-const char* status_name(PointStatus status);  // "ok", "too-few-neighbours", ...
+const char* status_name(PointStatus status);  // "ok", "too-few-neighbours", ... (names.h)
 
 struct CubicFitOptions {
   int min_neighbours = 3;       // fewer kept neighbours: too_few_neighbours (3 give 9 equations

@@ -122,7 +122,7 @@ double automatic_scale(double length, const std::string& unit);
 // ratio) to 0.3 x length. Throws Error for a length that is not positive and finite.
 double scale_bar_length(double length);
 
-// "lithic", "analysis"; parse throws Error naming the value.
+// "lithic", "analysis" (names.h); parse throws Error naming the value and the names.
 const char* to_string(IllustrationStyle style);
 IllustrationStyle parse_illustration_style(const std::string& name);
 

@@ -37,6 +37,6 @@ inline const Vec3f& line_direction(const FeatureInput& in, std::size_t i) {
 }
 
 enum class FeatureType : std::uint8_t { ridge, valley };
-const char* to_string(FeatureType type);
+const char* to_string(FeatureType type);  // "ridge", "valley" (names.h)
 
 }  // namespace cloudcurves

@@ -20,6 +20,7 @@ enum class JunctionRule {
              // (within junction_angle_deg of a straight line) are one line, drawn smooth through
              // it, as the outline of the scar removed last; the third ends on it
 };
+const char* to_string(JunctionRule rule);  // "split", "continue" (names.h)
 
 struct FeatureLineOptions {
   double sigma = 0;                  // method.md B.5 threshold, 1/length, on the strength; 0: automatic

@@ -52,6 +52,7 @@ enum class ProjectionStatus {
                   // miss distance of a point or runs parallel to the local surface; point and t NaN
 };
 
+// "converged", "cloud-point", "iteration-cap", "miss"; "robust", "paper" (the table of names.h).
 const char* to_string(ProjectionStatus status);
 const char* to_string(ProjectionMethod method);
 
