@@ -4,6 +4,7 @@
 #include <cloudcurves/core/format.h>
 #include <cloudcurves/draw/draw_curve.h>
 #include <cloudcurves/export/curves.h>
+#include <cloudcurves/names.h>
 
 #include <cstdio>
 
@@ -18,9 +19,9 @@ namespace cloudcurves::cli {
 namespace {
 
 struct DrawCommandOptions {
-  std::string cloud, design, out, mode = "smooth-spline";
-  double gamma = 0.5;
-  int degree = 3;
+  std::string cloud, design, out, mode = to_string(DrawOptions{}.mode);
+  double gamma = DrawOptions{}.gamma;
+  int degree = DrawOptions{}.degree;
   ProjectionFlags projection;
   InputOptions input;
 };
@@ -28,7 +29,7 @@ struct DrawCommandOptions {
 int run_draw(const DrawCommandOptions& o, const GlobalOptions& global) {
   if (!(o.gamma >= 0 && o.gamma <= 1)) throw Error("draw: --gamma=" + format_number(o.gamma) + " is outside [0, 1]");
   DrawOptions options;
-  options.mode = app::parse_mode_name(o.mode);
+  options.mode = parse_name<DrawMode>(o.mode);
   options.gamma = o.gamma;
   options.degree = o.degree;
   options.projection = o.projection.options();
@@ -84,7 +85,7 @@ Command add_draw_command(CLI::App& app, const GlobalOptions& global) {
                   "or {\"camera\": {\"view\", \"projection\", \"viewport\"}, \"polylines\": [{\"pixels\": [...]}]}")
       ->required();
   sub->add_option("--mode", options->mode, "explicit (Def. 2), subdivide (Def. 3), smooth (Def. 4), spline (Def. 5), smooth-spline (Def. 6)")
-      ->check(CLI::IsMember({"explicit", "subdivide", "smooth", "spline", "smooth-spline"}))
+      ->check(CLI::IsMember(all_names<DrawMode>()))
       ->capture_default_str();
   sub->add_option("--gamma", options->gamma, "Smoothness g in [0, 1] of the smooth modes")
       ->check(number_in(0, 1))

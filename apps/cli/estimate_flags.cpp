@@ -1,6 +1,7 @@
 #include "estimate_flags.h"
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/names.h>
 
 #include <algorithm>
 
@@ -20,7 +21,7 @@ void EstimateFlags::add_to(CLI::App& sub, const std::string& smooth_sigma_flag) 
                                       "a clean scan, 5 on a noisy one)")
                            ->check(CLI::Range(0, 1000));
   sub.add_option("--smoothing", smoothing, "gaussian, or taubin (lambda then mu per iteration: no shrinking)")
-      ->check(CLI::IsMember({"gaussian", "taubin"}))
+      ->check(CLI::IsMember(all_names<SmoothingMethod>()))
       ->capture_default_str();
   sub.add_option("--lambda", estimate.smoothing.lambda, "Smoothing step, 0 < lambda < 1")
       ->check(finite_number())
@@ -36,14 +37,14 @@ void EstimateFlags::add_to(CLI::App& sub, const std::string& smooth_sigma_flag) 
                  "visibility: propagate within regions, vote each in or out by rays; outward: propagate, then out of "
                  "each component (the paper); viewpoint: propagate, then towards --viewpoint; "
                  "input: the sign of the input normals")
-      ->check(CLI::IsMember({"visibility", "outward", "viewpoint", "input"}))
+      ->check(CLI::IsMember(all_names<OrientationMethod>()))
       ->capture_default_str();
   sub.add_option("--viewpoint", viewpoint, "X Y Z of the scanner (cloud coordinates) for --orient viewpoint")
       ->expected(3)
       ->check(finite_number());
   sub.add_option("--fit-normals", fit_normals,
                  "Normals for the fit: quadric (PCA refined by a local quadric) or pca (method.md B.1 as written)")
-      ->check(CLI::IsMember({"quadric", "pca"}))
+      ->check(CLI::IsMember(all_names<NormalMethod>()))
       ->capture_default_str();
   sub.add_flag("--timings", timings, "Print the seconds of each stage on stderr");
 }
@@ -51,13 +52,11 @@ void EstimateFlags::add_to(CLI::App& sub, const std::string& smooth_sigma_flag) 
 CurvatureOptions EstimateFlags::resolve(const char* command) const {
   CurvatureOptions options = estimate;
   options.adaptive_smoothing = smooth_iterations_ == nullptr || smooth_iterations_->count() == 0;
-  options.smoothing.method = smoothing == "taubin" ? SmoothingMethod::taubin : SmoothingMethod::gaussian;
-  options.fit_normals = fit_normals == "pca" ? NormalMethod::pca : NormalMethod::quadric;
-  if (orient == "input") options.orientation.method = OrientationMethod::input_normals;
-  if (orient == "outward") options.orientation.method = OrientationMethod::outward;
-  if (orient == "viewpoint") {
+  options.smoothing.method = parse_name<SmoothingMethod>(smoothing);
+  options.fit_normals = parse_name<NormalMethod>(fit_normals);
+  options.orientation.method = parse_name<OrientationMethod>(orient);
+  if (options.orientation.method == OrientationMethod::viewpoint) {
     if (viewpoint.size() != 3) throw Error(std::string(command) + ": --orient viewpoint needs --viewpoint X Y Z");
-    options.orientation.method = OrientationMethod::viewpoint;
   } else if (!viewpoint.empty()) {
     throw Error(std::string(command) + ": --viewpoint is only used with --orient viewpoint");
   }

@@ -2,6 +2,7 @@
 // The per-point estimation flags (method.md B.1-B.4) shared by `curvature` and `features`.
 #include <cloudcurves/core/cloud.h>
 #include <cloudcurves/estimate/curvature.h>
+#include <cloudcurves/names.h>
 
 #include <CLI/CLI.hpp>
 #include <string>
@@ -11,10 +12,10 @@ namespace cloudcurves::cli {
 
 struct EstimateFlags {
   CurvatureOptions estimate;
-  std::string smoothing = "gaussian";
+  std::string smoothing = name_of(SmoothingOptions{}.method);  // names.h: the library's defaults
   CLI::Option* smooth_iterations_ = nullptr;  // given: smoothing as asked, else adaptive
-  std::string orient = "visibility";
-  std::string fit_normals = "quadric";
+  std::string orient = name_of(OrientationOptions{}.method);
+  std::string fit_normals = name_of(CurvatureOptions{}.fit_normals);
   std::vector<double> viewpoint;
   bool timings = false;
 

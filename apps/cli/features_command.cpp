@@ -9,6 +9,7 @@
 #include <cloudcurves/export/illustration.h>
 #include <cloudcurves/features/feature_pipeline.h>
 #include <cloudcurves/io/atomic_output.h>
+#include <cloudcurves/names.h>
 
 #include <chrono>
 #include <cstdio>
@@ -28,7 +29,7 @@ struct FeaturesCommandOptions {
   std::string cloud, out;
   EstimateFlags estimate;
   FeatureLineOptions lines;
-  std::string junctions = "continue";
+  std::string junctions = to_string(FeatureLineOptions{}.junctions);
   bool no_close = false;
   bool keep_outliers = false;
   bool no_denoise = false;
@@ -37,7 +38,7 @@ struct FeaturesCommandOptions {
   std::vector<double> ring = {6, 12};
   bool dxf = false;
   bool no_svg = false;
-  std::string style = "lithic";
+  std::string style = to_string(IllustrationOptions{}.style);
   std::string views = "front,back";
   bool no_align = false;
   std::string unit = "mm";
@@ -82,14 +83,14 @@ int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
                 ": OUTER must exceed INNER and be at most " + format_number(kMaxRingSpacings) +
                 " spacings (the time grows with the ring's area)");
   FeatureLineOptions lines = o.lines;
-  lines.junctions = o.junctions == "split" ? JunctionRule::split : JunctionRule::continue_;
+  lines.junctions = parse_name<JunctionRule>(o.junctions);
   lines.close_open_ends = !o.no_close;
   lines.prominence = o.strength == "prominence";
   lines.ring.inner_spacings = o.ring.at(0);
   lines.ring.outer_spacings = o.ring.at(1);
   validate(lines, "features");
   IllustrationOptions drawing;
-  drawing.style = o.style == "analysis" ? IllustrationStyle::analysis : IllustrationStyle::lithic;
+  drawing.style = parse_name<IllustrationStyle>(o.style);
   drawing.views = split_views(o.views);
   drawing.align = !o.no_align;
   drawing.unit = o.unit;
@@ -226,12 +227,12 @@ Command add_features_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--junctions", o->junctions,
                   "continue: lines that continue each other through a junction stay one smooth line (the scar "
                   "removed last); split: every junction ends every branch (method.md B.8 as written)")
-      ->check(CLI::IsMember({"continue", "split"}))
+      ->check(CLI::IsMember(all_names<JunctionRule>()))
       ->capture_default_str();
   sub->add_flag("--dxf", o->dxf, "Also write lines.dxf (R12 3D polylines on RIDGES, RIDGES_SHARP, VALLEYS... layers)");
   sub->add_flag("--no-svg", o->no_svg, "Do not draw illustration.svg");
   sub->add_option("--style", o->style, "lithic: black line drawing; analysis: ridges blue, valleys red over the points")
-      ->check(CLI::IsMember({"lithic", "analysis"}))
+      ->check(CLI::IsMember(all_names<IllustrationStyle>()))
       ->capture_default_str();
   sub->add_option("--views", o->views, "Views to draw, comma-separated: front, back, left, right")->capture_default_str();
   sub->add_flag("--no-align", o->no_align, "Draw in the cloud's axes instead of its principal axes");

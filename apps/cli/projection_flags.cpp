@@ -1,6 +1,7 @@
 #include "projection_flags.h"
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/names.h>
 
 #include <algorithm>
 #include <cctype>
@@ -12,7 +13,7 @@ namespace cloudcurves::cli {
 
 void ProjectionFlags::add_to(CLI::App& app) {
   app.add_option("--method", method, "paper: method.md A.3 exactly; robust: scale-aware weights + local surface fit")
-      ->check(CLI::IsMember({"paper", "robust"}))
+      ->check(CLI::IsMember(all_names<ProjectionMethod>()))
       ->capture_default_str();
   app.add_option("--eps", eps, "Stop when a step is shorter than this (cloud units)")
       ->check(positive_number())

@@ -4,34 +4,6 @@
 
 namespace cloudcurves::app {
 
-const char* status_name(ProjectionStatus status) {
-  switch (status) {
-    case ProjectionStatus::converged: return "converged";
-    case ProjectionStatus::cloud_point: return "cloud-point";
-    case ProjectionStatus::iteration_cap: return "iteration-cap";
-    case ProjectionStatus::miss: return "miss";
-  }
-  return "miss";
-}
-
-const char* mode_name(DrawMode mode) {
-  switch (mode) {
-    case DrawMode::explicit_segments: return "explicit";
-    case DrawMode::subdivide: return "subdivide";
-    case DrawMode::smooth: return "smooth";
-    case DrawMode::spline: return "spline";
-    case DrawMode::smooth_spline: return "smooth-spline";
-  }
-  return "smooth-spline";
-}
-
-DrawMode parse_mode_name(const std::string& name) {
-  for (DrawMode m : {DrawMode::explicit_segments, DrawMode::subdivide, DrawMode::smooth, DrawMode::spline,
-                     DrawMode::smooth_spline})
-    if (name == mode_name(m)) return m;
-  throw Error("unknown mode \"" + name + "\" (expected explicit, subdivide, smooth, spline or smooth-spline)");
-}
-
 nlohmann::json vec3_json(const Vec3d& p) { return {p.x(), p.y(), p.z()}; }
 
 Camera parse_camera(const JsonInput& in, const nlohmann::json& j, const std::string& where) {
@@ -132,7 +104,7 @@ nlohmann::json projection_json(const ProjectionResult& r, const Vec3d& origin) {
   else j["p"] = vec3_json(r.point + origin);
   j["iterations"] = r.iterations;
   j["subcloud"] = r.subcloud_size;
-  j["status"] = status_name(r.status);
+  j["status"] = to_string(r.status);
   return j;
 }
 

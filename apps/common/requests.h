@@ -17,14 +17,6 @@
 
 namespace cloudcurves::app {
 
-// Status names in the JSON documents: converged, cloud-point, iteration-cap, miss.
-const char* status_name(ProjectionStatus status);
-
-// Mode names of the CLI and the API: explicit, subdivide, smooth, spline, smooth-spline.
-const char* mode_name(DrawMode mode);
-// The inverse of mode_name; throws Error naming the value and the accepted names.
-DrawMode parse_mode_name(const std::string& name);
-
 nlohmann::json vec3_json(const Vec3d& p);
 
 // {"view": [16], "projection": [16], "viewport": [x, y, width, height]}: OpenGL / three.js

@@ -16,8 +16,6 @@ nlohmann::json points_json(const std::vector<Vec3d>& points) {
   return a;
 }
 
-const char* method_name(ProjectionMethod m) { return m == ProjectionMethod::paper ? "paper" : "robust"; }
-
 }  // namespace
 
 CurveStore::CurveStore(const ProjectionContext& context, const CurveLimits& limits)
@@ -51,10 +49,10 @@ CurveStore::Drawn CurveStore::draw(const CurveSpec& spec, std::uint64_t revision
   nlohmann::json& j = out.json;
   j["id"] = spec.id;
   j["revision"] = revision;
-  j["mode"] = app::mode_name(spec.mode);
+  j["mode"] = to_string(spec.mode);
   j["gamma"] = spec.gamma;
   j["degree"] = spec.degree;
-  j["method"] = method_name(spec.method);
+  j["method"] = to_string(spec.method);
   j["vertices"] = points_json(spec.vertices);
   j["directions"] = points_json(spec.directions);
   nlohmann::json hj = nlohmann::json::array();
@@ -175,10 +173,10 @@ nlohmann::json CurveStore::design() const {
     a.push_back({{"id", s.id},
                  {"vertices", points_json(s.vertices)},
                  {"directions", points_json(s.directions)},
-                 {"mode", app::mode_name(s.mode)},
+                 {"mode", to_string(s.mode)},
                  {"gamma", s.gamma},
                  {"degree", s.degree},
-                 {"method", method_name(s.method)}});
+                 {"method", to_string(s.method)}});
   }
   return {{"polylines", std::move(a)}};
 }

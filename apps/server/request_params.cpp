@@ -1,5 +1,7 @@
 #include "request_params.h"
 
+#include <cloudcurves/names.h>
+
 #include <algorithm>
 #include <limits>
 
@@ -82,7 +84,7 @@ CurveSpec parse_curve_spec(const app::JsonInput& in, const nlohmann::json& j, co
                                      std::to_string(max_vertices) + " per curve");
   if (j.contains("mode")) {
     try {
-      spec.mode = app::parse_mode_name(in.string(j["mode"], where + "/mode"));
+      spec.mode = parse_name<DrawMode>(in.string(j["mode"], where + "/mode"));
     } catch (const app::JsonError&) {
       throw;
     } catch (const Error& e) {

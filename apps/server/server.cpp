@@ -6,6 +6,7 @@
 #include <cloudcurves/export/curves.h>
 #include <cloudcurves/export/feature_export.h>
 #include <cloudcurves/index/kdtree.h>
+#include <cloudcurves/names.h>
 #include <cloudcurves/project/projection.h>
 
 #include <algorithm>
@@ -69,6 +70,13 @@ std::vector<std::size_t> decimate(std::size_t n, std::size_t m) {
   for (std::size_t j = 0; j < m; ++j)
     idx[j] = static_cast<std::size_t>(static_cast<std::uint64_t>(j) * n / m);  // n, m < 2^32: no overflow
   return idx;
+}
+
+// {"explicit": "polyline, explicit (Def. 2)", ...}: the page's menu of modes.
+nlohmann::json mode_labels() {
+  nlohmann::json labels = nlohmann::json::object();
+  for (const Name<DrawMode>& n : names<DrawMode>()) labels[n.name] = n.description;
+  return labels;
 }
 
 std::vector<std::string> split_ids(const std::string& s) {
@@ -215,11 +223,12 @@ struct Server::Impl {
             {"spacing", context.spacing()},
             {"colours", cloud.has_colours()},
             {"fields", fields},
-            {"modes", {"explicit", "subdivide", "smooth", "spline", "smooth-spline"}},
-            {"methods", {"robust", "paper"}},
+            {"modes", all_names<DrawMode>()},
+            {"mode_labels", mode_labels()},
+            {"methods", all_names<ProjectionMethod>()},
             {"formats", {"obj", "ply", "json", "svg", "dxf"}},
             {"defaults",
-             {{"mode", app::mode_name(DrawOptions{}.mode)},
+             {{"mode", to_string(DrawOptions{}.mode)},
               {"gamma", DrawOptions{}.gamma},
               {"degree", DrawOptions{}.degree},
               {"method", to_string(ProjectionOptions{}.method)}}},

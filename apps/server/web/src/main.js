@@ -506,10 +506,22 @@ async function restoreCurves() {
   }
 }
 
+// The drawing menus from /api/info: the library's mode names with their labels, and its
+// defaults, so that the page never spells a name of its own.
+function fillDrawMenus(info) {
+  const mode = $('mode');
+  for (const name of info.modes) mode.add(new Option((info.mode_labels && info.mode_labels[name]) || name, name));
+  mode.value = info.defaults.mode;
+  $('gamma').value = String(info.defaults.gamma);
+  $('gamma-value').textContent = Number(info.defaults.gamma).toFixed(2);
+  $('degree').value = String(info.defaults.degree);
+}
+
 async function main() {
   viewer = new Viewer($('canvas'));
   const info = await api('GET', '/api/info');
   state.info = info;
+  fillDrawMenus(info);
   $('cloud-info').textContent = `${info.name} · ${info.points.toLocaleString()} points · spacing ${info.spacing.toPrecision(3)}`;
   document.title = `cloudcurves · ${info.name}`;
   status('loading points…', false, 0);
