@@ -3,7 +3,8 @@ file(GLOB CLOUDCURVES_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}
 if(NOT TARGET cloudcurves_server)
   list(FILTER CLOUDCURVES_TEST_SOURCES EXCLUDE REGEX "serve_[a-z_]*test\\.cpp$")
 endif()
-add_executable(cloudcurves_tests ${CLOUDCURVES_TEST_SOURCES})
+# Test-only code (analytic shapes, distances to polylines) lives here, not in the library.
+add_executable(cloudcurves_tests ${CLOUDCURVES_TEST_SOURCES} support/analytic.cpp support/polyline_distance.cpp)
 target_include_directories(cloudcurves_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(ZLIB REQUIRED)  # the illustration test decodes the PNG it embeds
 target_link_libraries(cloudcurves_tests PRIVATE cloudcurves GTest::gtest_main ZLIB::ZLIB cloudcurves_warnings)
@@ -74,3 +75,11 @@ else()
            COMMAND sh -c "echo 'Docs.MethodAndCitations SKIPPED: python3 not found'; [ -z \"$CI\" ] && exit 77; exit 1")
 endif()
 set_tests_properties(Docs.MethodAndCitations PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
+
+# The installed package on its own: cmake --install, then tests/consumer built out of tree with
+# find_package(cloudcurves), reading a cloud and projecting a ray.
+if(TARGET cloudcurves_cli)
+  add_test(NAME Install.ConsumerProject
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.sh ${PROJECT_BINARY_DIR} $<TARGET_FILE:cloudcurves_cli>)
+  set_tests_properties(Install.ConsumerProject PROPERTIES TIMEOUT 600)
+endif()

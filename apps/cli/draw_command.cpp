@@ -1,8 +1,10 @@
 // `cloudcurves draw CLOUD --design DESIGN.json --mode MODE -o OUT`: curves drawn onto the cloud
 // (method.md A.5-A.7), one output curve per design polyline, in input order.
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 #include <cloudcurves/draw/draw_curve.h>
 #include <cloudcurves/export/curves.h>
+#include <cloudcurves/names.h>
 
 #include <cstdio>
 
@@ -17,17 +19,17 @@ namespace cloudcurves::cli {
 namespace {
 
 struct DrawCommandOptions {
-  std::string cloud, design, out, mode = "smooth-spline";
-  double gamma = 0.5;
-  int degree = 3;
+  std::string cloud, design, out, mode = to_string(DrawOptions{}.mode);
+  double gamma = DrawOptions{}.gamma;
+  int degree = DrawOptions{}.degree;
   ProjectionFlags projection;
   InputOptions input;
 };
 
 int run_draw(const DrawCommandOptions& o, const GlobalOptions& global) {
-  if (!(o.gamma >= 0 && o.gamma <= 1)) throw Error("draw: --gamma=" + std::to_string(o.gamma) + " is outside [0, 1]");
+  if (!(o.gamma >= 0 && o.gamma <= 1)) throw Error("draw: --gamma=" + format_number(o.gamma) + " is outside [0, 1]");
   DrawOptions options;
-  options.mode = app::parse_mode_name(o.mode);
+  options.mode = parse_name<DrawMode>(o.mode);
   options.gamma = o.gamma;
   options.degree = o.degree;
   options.projection = o.projection.options();
@@ -60,13 +62,7 @@ int run_draw(const DrawCommandOptions& o, const GlobalOptions& global) {
     if (drawn.status == CurveStatus::partial)
       warn(global, o.design + ": /polylines/" + std::to_string(c) + ": " + std::to_string(drawn.missed) +
                        " node(s) missed the cloud and were dropped");
-    ExportedCurve curve;
-    curve.id = design[c].id;
-    curve.status = to_string(drawn.status);
-    for (const auto& p : drawn.points) curve.points.push_back(p + cloud.origin);
-    curve.spline = drawn.spline;
-    for (auto& p : curve.spline.control) p += cloud.origin;
-    curves.push_back(std::move(curve));
+    curves.push_back(exported_curve(drawn, cloud.origin, design[c].id));
   }
   CurveExportOptions export_options;
   export_options.background = &cloud;
@@ -89,7 +85,7 @@ Command add_draw_command(CLI::App& app, const GlobalOptions& global) {
                   "or {\"camera\": {\"view\", \"projection\", \"viewport\"}, \"polylines\": [{\"pixels\": [...]}]}")
       ->required();
   sub->add_option("--mode", options->mode, "explicit (Def. 2), subdivide (Def. 3), smooth (Def. 4), spline (Def. 5), smooth-spline (Def. 6)")
-      ->check(CLI::IsMember({"explicit", "subdivide", "smooth", "spline", "smooth-spline"}))
+      ->check(CLI::IsMember(all_names<DrawMode>()))
       ->capture_default_str();
   sub->add_option("--gamma", options->gamma, "Smoothness g in [0, 1] of the smooth modes")
       ->check(number_in(0, 1))

@@ -1,12 +1,15 @@
 // `cloudcurves features CLOUD -o OUTDIR`: feature lines for illustration (method.md B.1-B.8): the
 // per-point estimates, ridge and valley lines, their modification and smoothing; writes
 // ridges.obj, valleys.obj, lines.json, illustration.svg and, with --dxf, lines.dxf. The folder
-// is replaced as a whole (AtomicFolder): a failed run leaves the old one as it was.
+// is replaced as a whole (OutputFolder): a failed run leaves the old one as it was.
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 #include <cloudcurves/estimate/curvature.h>
 #include <cloudcurves/export/feature_export.h>
 #include <cloudcurves/export/illustration.h>
 #include <cloudcurves/features/feature_pipeline.h>
+#include <cloudcurves/io/atomic_output.h>
+#include <cloudcurves/names.h>
 
 #include <chrono>
 #include <cstdio>
@@ -15,7 +18,6 @@
 
 #include "cli_common.h"
 #include "estimate_flags.h"
-#include "io/atomic_folder.h"
 #include "number_checks.h"
 #include "overwrite_guard.h"
 
@@ -27,7 +29,7 @@ struct FeaturesCommandOptions {
   std::string cloud, out;
   EstimateFlags estimate;
   FeatureLineOptions lines;
-  std::string junctions = "continue";
+  std::string junctions = to_string(FeatureLineOptions{}.junctions);
   bool no_close = false;
   bool keep_outliers = false;
   bool no_denoise = false;
@@ -36,7 +38,7 @@ struct FeaturesCommandOptions {
   std::vector<double> ring = {6, 12};
   bool dxf = false;
   bool no_svg = false;
-  std::string style = "lithic";
+  std::string style = to_string(IllustrationOptions{}.style);
   std::string views = "front,back";
   bool no_align = false;
   std::string unit = "mm";
@@ -77,18 +79,18 @@ std::vector<std::string> split_views(const std::string& text) {
 
 int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
   if (!(o.ring[1] > o.ring[0]) || o.ring[1] > kMaxRingSpacings)
-    throw Error("features: --ring " + compact(o.ring[0]) + " " + compact(o.ring[1]) +
-                ": OUTER must exceed INNER and be at most " + compact(kMaxRingSpacings) +
+    throw Error("features: --ring " + format_number(o.ring[0]) + " " + format_number(o.ring[1]) +
+                ": OUTER must exceed INNER and be at most " + format_number(kMaxRingSpacings) +
                 " spacings (the time grows with the ring's area)");
   FeatureLineOptions lines = o.lines;
-  lines.junctions = o.junctions == "split" ? JunctionRule::split : JunctionRule::continue_;
+  lines.junctions = parse_name<JunctionRule>(o.junctions);
   lines.close_open_ends = !o.no_close;
   lines.prominence = o.strength == "prominence";
   lines.ring.inner_spacings = o.ring.at(0);
   lines.ring.outer_spacings = o.ring.at(1);
   validate(lines, "features");
   IllustrationOptions drawing;
-  drawing.style = o.style == "analysis" ? IllustrationStyle::analysis : IllustrationStyle::lithic;
+  drawing.style = parse_name<IllustrationStyle>(o.style);
   drawing.views = split_views(o.views);
   drawing.align = !o.no_align;
   drawing.unit = o.unit;
@@ -97,7 +99,7 @@ int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
   std::vector<std::string> outputs;
   for (const auto& name : kOutputNames) outputs.push_back((std::filesystem::path(o.out) / name).string());
   refuse_overwriting_inputs("features", {o.cloud}, outputs);
-  io_detail::AtomicFolder folder(o.out, kOutputNames);  // refuses a folder holding other files
+  OutputFolder folder(o.out, kOutputNames);  // refuses a folder holding other files
 
   const auto start = std::chrono::steady_clock::now();
   ProgressBar bar(global.progress());
@@ -106,8 +108,8 @@ int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
   o.estimate.apply_cloud(estimate, cloud, o.cloud);
   const double length = bounding_box(cloud).extent().maxCoeff();
   if (!o.no_svg && o.scale > 0 && !(length * o.scale <= kMaxDrawingMm))
-    throw Error("features: --scale " + compact(o.scale) + " draws " + o.cloud + " (" + compact(length) + " " + o.unit +
-                " long) " + compact(length * o.scale) + " mm long; a drawing is at most " + compact(kMaxDrawingMm) + " mm");
+    throw Error("features: --scale " + format_number(o.scale) + " draws " + o.cloud + " (" + format_number(length) + " " + o.unit +
+                " long) " + format_number(length * o.scale) + " mm long; a drawing is at most " + format_number(kMaxDrawingMm) + " mm");
   auto t0 = std::chrono::steady_clock::now();
   const KdTree tree = index_cloud(cloud);
   FeatureCleaning cleaning;
@@ -131,28 +133,11 @@ int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
     warn(global, o.cloud + ": left out " + std::to_string(pipeline.outliers()) +
                      " stray points (isolated, or off the surface of their neighbours; --keep-outliers keeps them)");
 
-  nlohmann::json parameters = {{"cloud", o.cloud},
-                               {"neighbours", estimate.neighbours},
-                               {"select_angle_deg", estimate.select_angle_deg},
-                               {"smoothing_iterations", pipeline.field(estimate).smoothing_iterations},
-                               {"smoothing_adaptive", estimate.adaptive_smoothing},
-                               {"noise_ratio", pipeline.field(estimate).noise_ratio},
-                               {"sigma", result.report.sigma},
-                               {"strength", lines.prominence ? "prominence" : "curvature"},
-                               {"outliers_removed", pipeline.outliers()},
-                               {"noise_sigma", pipeline.noise().sigma},
-                               {"denoised", pipeline.denoised()},
-                               {"sigma_automatic", result.report.automatic_sigma},
-                               {"axes", lines.axes},
-                               {"slice", result.report.slice},
-                               {"slice_spacings", lines.slice_spacings},
-                               {"max_axis_angle_deg", lines.max_axis_angle_deg},
-                               {"sharp", result.report.sharp},
-                               {"close_open_ends", lines.close_open_ends},
-                               {"junctions", o.junctions}};
+  FeatureParameters parameters = pipeline.parameters(estimate, lines, result);
+  parameters.cloud = o.cloud;
   FeatureExportOptions out;
   out.dxf = o.dxf;
-  out.parameters_json = parameters.dump();
+  out.parameters = &parameters;
   t0 = std::chrono::steady_clock::now();
   write_feature_lines(folder.staging(), cloud, result, out);
   if (!o.no_svg) {
@@ -242,12 +227,12 @@ Command add_features_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--junctions", o->junctions,
                   "continue: lines that continue each other through a junction stay one smooth line (the scar "
                   "removed last); split: every junction ends every branch (method.md B.8 as written)")
-      ->check(CLI::IsMember({"continue", "split"}))
+      ->check(CLI::IsMember(all_names<JunctionRule>()))
       ->capture_default_str();
   sub->add_flag("--dxf", o->dxf, "Also write lines.dxf (R12 3D polylines on RIDGES, RIDGES_SHARP, VALLEYS... layers)");
   sub->add_flag("--no-svg", o->no_svg, "Do not draw illustration.svg");
   sub->add_option("--style", o->style, "lithic: black line drawing; analysis: ridges blue, valleys red over the points")
-      ->check(CLI::IsMember({"lithic", "analysis"}))
+      ->check(CLI::IsMember(all_names<IllustrationStyle>()))
       ->capture_default_str();
   sub->add_option("--views", o->views, "Views to draw, comma-separated: front, back, left, right")->capture_default_str();
   sub->add_flag("--no-align", o->no_align, "Draw in the cloud's axes instead of its principal axes");

@@ -1,19 +1,19 @@
 #include "projection_flags.h"
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/names.h>
 
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
 
-#include "io/atomic_file.h"
 #include "number_checks.h"
 
 namespace cloudcurves::cli {
 
 void ProjectionFlags::add_to(CLI::App& app) {
   app.add_option("--method", method, "paper: method.md A.3 exactly; robust: scale-aware weights + local surface fit")
-      ->check(CLI::IsMember({"paper", "robust"}))
+      ->check(CLI::IsMember(all_names<ProjectionMethod>()))
       ->capture_default_str();
   app.add_option("--eps", eps, "Stop when a step is shorter than this (cloud units)")
       ->check(positive_number())
@@ -39,12 +39,6 @@ void require_extension(const std::string& path, const std::string& ext) {
   std::string got = std::filesystem::path(path).extension().string();
   std::transform(got.begin(), got.end(), got.begin(), [](unsigned char c) { return std::tolower(c); });
   if (got != ext) throw Error(path + ": expected a " + ext + " file");
-}
-
-void write_text_atomically(const std::string& path, const std::string& text) {
-  io_detail::AtomicFile file(path, /*binary=*/false);
-  file.stream() << text;
-  file.commit();
 }
 
 }  // namespace cloudcurves::cli

@@ -16,8 +16,6 @@ nlohmann::json points_json(const std::vector<Vec3d>& points) {
   return a;
 }
 
-const char* method_name(ProjectionMethod m) { return m == ProjectionMethod::paper ? "paper" : "robust"; }
-
 }  // namespace
 
 CurveStore::CurveStore(const ProjectionContext& context, const CurveLimits& limits)
@@ -51,10 +49,10 @@ CurveStore::Drawn CurveStore::draw(const CurveSpec& spec, std::uint64_t revision
   nlohmann::json& j = out.json;
   j["id"] = spec.id;
   j["revision"] = revision;
-  j["mode"] = app::mode_name(spec.mode);
+  j["mode"] = to_string(spec.mode);
   j["gamma"] = spec.gamma;
   j["degree"] = spec.degree;
-  j["method"] = method_name(spec.method);
+  j["method"] = to_string(spec.method);
   j["vertices"] = points_json(spec.vertices);
   j["directions"] = points_json(spec.directions);
   nlohmann::json hj = nlohmann::json::array();
@@ -62,7 +60,6 @@ CurveStore::Drawn CurveStore::draw(const CurveSpec& spec, std::uint64_t revision
     hj.push_back(h.status == ProjectionStatus::miss ? nlohmann::json(nullptr) : app::vec3_json(h.point + origin));
   j["handles"] = std::move(hj);
 
-  std::vector<Vec3d> points;
   if (spec.vertices.size() < 2) {
     j["status"] = "incomplete";
     j["message"] = "a curve needs at least 2 vertices";
@@ -70,19 +67,14 @@ CurveStore::Drawn CurveStore::draw(const CurveSpec& spec, std::uint64_t revision
     j["gaps"] = nlohmann::json::array();
     j["capped"] = false;
   } else {
-    DesignPolyline design;
-    for (const Ray& r : rays) {
-      design.vertices.push_back(r.origin);
-      design.directions.push_back(r.direction);
-    }
     DrawnCurve drawn;
     try {
-      drawn = draw_curve(context_, design, options);
+      drawn = draw_curve(context_, design_from_rays(rays), options);
     } catch (const Error& e) {
       throw HttpError(422, e.what(), "/vertices");
     }
-    for (const auto& p : drawn.points) points.push_back(p + origin);
-    j["status"] = to_string(drawn.status);
+    out.curve = exported_curve(drawn, origin, spec.id);
+    j["status"] = out.curve.status;
     j["message"] = drawn.status == CurveStatus::failed ? "the curve misses the cloud (fewer than 2 nodes hit it)"
                    : drawn.status == CurveStatus::partial
                        ? std::to_string(drawn.missed) + " node(s) missed the cloud and were dropped"
@@ -90,14 +82,9 @@ CurveStore::Drawn CurveStore::draw(const CurveSpec& spec, std::uint64_t revision
     j["missed"] = drawn.missed;
     j["gaps"] = drawn.gaps;
     j["capped"] = drawn.capped;
-    if (points.size() >= 2) {
-      out.curve.id = spec.id;
-      out.curve.status = to_string(drawn.status);
-      out.curve.points = points;
-      out.curve.spline = drawn.spline;
-      for (auto& c : out.curve.spline.control) c += origin;
-    }
+    if (out.curve.points.size() < 2) out.curve = ExportedCurve{};  // nothing to export
   }
+  const std::vector<Vec3d>& points = out.curve.points;
   double length = 0;
   for (std::size_t i = 1; i < points.size(); ++i) length += (points[i] - points[i - 1]).norm();
   j["length"] = length;
@@ -186,10 +173,10 @@ nlohmann::json CurveStore::design() const {
     a.push_back({{"id", s.id},
                  {"vertices", points_json(s.vertices)},
                  {"directions", points_json(s.directions)},
-                 {"mode", app::mode_name(s.mode)},
+                 {"mode", to_string(s.mode)},
                  {"gamma", s.gamma},
                  {"degree", s.degree},
-                 {"method", method_name(s.method)}});
+                 {"method", to_string(s.method)}});
   }
   return {{"polylines", std::move(a)}};
 }

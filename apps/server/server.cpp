@@ -1,18 +1,19 @@
 #include "server.h"
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/version.h>
+#include <cloudcurves/draw/draw_curve.h>
 #include <cloudcurves/export/curves.h>
+#include <cloudcurves/export/feature_export.h>
 #include <cloudcurves/index/kdtree.h>
+#include <cloudcurves/names.h>
 #include <cloudcurves/project/projection.h>
-#include <stdlib.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <httplib.h>
 #include <new>
 #include <sstream>
@@ -29,8 +30,6 @@
 #include "requests.h"
 
 namespace cloudcurves::server {
-
-namespace fs = std::filesystem;
 
 namespace {
 
@@ -73,6 +72,13 @@ std::vector<std::size_t> decimate(std::size_t n, std::size_t m) {
   return idx;
 }
 
+// {"explicit": "polyline, explicit (Def. 2)", ...}: the page's menu of modes.
+nlohmann::json mode_labels() {
+  nlohmann::json labels = nlohmann::json::object();
+  for (const Name<DrawMode>& n : names<DrawMode>()) labels[n.name] = n.description;
+  return labels;
+}
+
 std::vector<std::string> split_ids(const std::string& s) {
   std::vector<std::string> ids;
   std::stringstream in(s);
@@ -82,16 +88,19 @@ std::vector<std::string> split_ids(const std::string& s) {
   return ids;
 }
 
-nlohmann::json job_json(const JobSnapshot& s) {
+// Feature lines go out in world coordinates: the cloud's origin + the library's local points.
+nlohmann::json job_json(const JobSnapshot& s, const Vec3d& origin) {
   nlohmann::json j = {{"id", s.id},         {"state", to_string(s.state)}, {"stage", s.stage},
                       {"progress", s.progress}, {"seconds", s.seconds},     {"params", params_json(s.params)}};
   if (!s.error.empty()) j["error"] = s.error;
   if (s.result) {
     nlohmann::json lines = nlohmann::json::array();
-    for (const FeatureLine& l : s.result->lines) {
+    for (const FeatureLine& l : s.result->lines.lines) {
+      if (l.polyline.size() < 2) continue;
       nlohmann::json pts = nlohmann::json::array();
-      for (const auto& p : l.points) pts.push_back(app::vec3_json(p));
-      lines.push_back({{"kind", l.kind}, {"strength", l.strength}, {"sharp", l.sharp}, {"points", std::move(pts)}});
+      for (const Vec3d& q : l.polyline) pts.push_back(app::vec3_json(origin + q));
+      lines.push_back({{"kind", to_string(l.type)}, {"strength", l.mean_curvature}, {"sharp", l.sharp},
+                       {"points", std::move(pts)}});
     }
     j["lines"] = std::move(lines);
     j["sigma"] = s.result->sigma;
@@ -113,12 +122,9 @@ struct Server::Impl {
   const AssetTable* assets;
   GuardedHttpServer http;
   AccessPolicy access;
-  fs::path scratch;  // private temporary folder for exports
-  std::atomic<std::uint64_t> export_counter{0};
   std::atomic<int> port{-1};
   std::atomic<bool> stopped{false};
   std::thread thread;
-  std::once_flag scratch_once;
 
   Impl(Cloud c, std::string n, ServerOptions o)
       : options(std::move(o)),
@@ -141,11 +147,6 @@ struct Server::Impl {
       if (backend) features = std::make_unique<FeatureJobs>(std::move(backend));
     }
     routes();
-  }
-
-  ~Impl() {
-    std::error_code ec;
-    if (!scratch.empty()) fs::remove_all(scratch, ec);
   }
 
   // Runs a handler, turning exceptions into JSON errors; the server keeps running whatever it
@@ -211,15 +212,6 @@ struct Server::Impl {
     return refused ? httplib::Server::HandlerResponse::Handled : httplib::Server::HandlerResponse::Unhandled;
   }
 
-  const std::string& scratch_dir() {
-    std::call_once(scratch_once, [this] {
-      std::string templ = (fs::temp_directory_path() / "cloudcurves-serve-XXXXXX").string();
-      if (mkdtemp(templ.data()) == nullptr) throw Error("serve: cannot create a temporary folder for exports");
-      scratch = templ;
-    });
-    return scratch.native();
-  }
-
   nlohmann::json info() const {
     const Box3d box = bounding_box(cloud);
     nlohmann::json fields = nlohmann::json::array();
@@ -231,17 +223,22 @@ struct Server::Impl {
             {"spacing", context.spacing()},
             {"colours", cloud.has_colours()},
             {"fields", fields},
-            {"modes", {"explicit", "subdivide", "smooth", "spline", "smooth-spline"}},
-            {"methods", {"robust", "paper"}},
+            {"modes", all_names<DrawMode>()},
+            {"mode_labels", mode_labels()},
+            {"methods", all_names<ProjectionMethod>()},
             {"formats", {"obj", "ply", "json", "svg", "dxf"}},
-            {"defaults", {{"mode", "smooth-spline"}, {"gamma", 0.5}, {"degree", 3}, {"method", "robust"}}},
+            {"defaults",
+             {{"mode", to_string(DrawOptions{}.mode)},
+              {"gamma", DrawOptions{}.gamma},
+              {"degree", DrawOptions{}.degree},
+              {"method", to_string(ProjectionOptions{}.method)}}},
             {"limits",
              {{"max_body_bytes", options.max_body_bytes},
               {"max_curves", options.max_curves},
               {"max_vertices", options.max_vertices},
               {"max_rays", options.max_rays}}},
             {"features", {{"available", features != nullptr}}},
-            {"version", "0.1.0"}};
+            {"version", kVersion}};
   }
 
   void features_or_501() const {
@@ -259,30 +256,23 @@ struct Server::Impl {
       JobSnapshot s;
       if (features->latest_done(s) && s.result) {
         std::size_t k = 0;
-        for (const FeatureLine& l : s.result->lines) {
+        for (const FeatureLine& l : s.result->lines.lines) {
+          if (l.polyline.size() < 2) continue;
           ExportedCurve c;
-          c.id = l.kind + "_" + std::to_string(k++);
-          c.points = l.points;
-          c.status = l.kind;
+          c.status = to_string(l.type);
+          c.id = c.status + "_" + std::to_string(k++);
+          for (const Vec3d& q : l.polyline) c.points.push_back(cloud.origin + q);
           list.push_back(std::move(c));
         }
       }
     }
     if (list.empty()) throw HttpError(409, "nothing to export: no curve has 2 or more points yet");
-    const fs::path file = fs::path(scratch_dir()) / ("export-" + std::to_string(export_counter++) + "." + format);
     CurveExportOptions eo;
     eo.background = &cloud;
     eo.json_extra = nlohmann::json{{"cloud", name}}.dump();
-    write_curves(file.string(), list, eo);
-    std::string bytes;
-    {
-      std::ifstream in(file, std::ios::binary);
-      std::stringstream ss;
-      ss << in.rdbuf();
-      bytes = ss.str();
-    }
-    std::error_code ec;
-    fs::remove(file, ec);
+    std::ostringstream out;
+    write_curves(out, "curves." + format, list, eo);
+    const std::string bytes = out.str();
     const char* mime = format == "json"  ? kJson
                        : format == "svg" ? "image/svg+xml"
                        : format == "dxf" ? "application/dxf"
@@ -404,7 +394,18 @@ struct Server::Impl {
       JobSnapshot snap;
       if (!features->snapshot(std::stoull(req.matches[1]), snap))
         throw HttpError(404, "no feature job " + std::string(req.matches[1]));
-      send_json(res, job_json(snap));
+      send_json(res, job_json(snap, cloud.origin));
+    }));
+    // The latest finished job's lines as `cloudcurves features` writes lines.json: the same
+    // document, parameters included, for the same parameters.
+    s.Get("/api/features/lines.json", guard([this](const httplib::Request&, httplib::Response& res) {
+      features_or_501();
+      JobSnapshot latest;
+      if (!features->latest_done(latest) || !latest.result) throw HttpError(409, "no finished feature job yet");
+      FeatureParameters parameters = latest.result->parameters;
+      parameters.cloud = name;
+      res.set_header("Content-Disposition", "attachment; filename=\"lines.json\"");
+      res.set_content(feature_lines_json(cloud, latest.result->lines, &parameters), kJson);
     }));
     s.Delete("/api/features/jobs/([0-9]{1,18})", guard([this](const httplib::Request& req, httplib::Response& res) {
       features_or_501();

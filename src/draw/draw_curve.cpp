@@ -3,6 +3,7 @@
 #include <cloudcurves/draw/draw_curve.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 #include <cloudcurves/draw/smooth_projection.h>
 #include <cloudcurves/spline/discretise.h>
 #include <cloudcurves/spline/interpolate.h>
@@ -14,34 +15,6 @@
 #include <string>
 
 namespace cloudcurves {
-
-const char* to_string(DrawMode mode) {
-  switch (mode) {
-    case DrawMode::explicit_segments: return "explicit";
-    case DrawMode::subdivide: return "subdivide";
-    case DrawMode::smooth: return "smooth";
-    case DrawMode::spline: return "spline";
-    case DrawMode::smooth_spline: return "smooth_spline";
-  }
-  return "unknown";
-}
-
-DrawMode parse_draw_mode(std::string_view name) {
-  for (DrawMode mode : {DrawMode::explicit_segments, DrawMode::subdivide, DrawMode::smooth, DrawMode::spline,
-                        DrawMode::smooth_spline})
-    if (name == to_string(mode)) return mode;
-  throw Error("parse_draw_mode: mode=\"" + std::string(name) +
-              "\" is not one of explicit, subdivide, smooth, spline, smooth_spline");
-}
-
-const char* to_string(CurveStatus status) {
-  switch (status) {
-    case CurveStatus::complete: return "complete";
-    case CurveStatus::partial: return "partial";
-    case CurveStatus::failed: return "failed";
-  }
-  return "unknown";
-}
 
 DesignPolyline design_from_rays(const std::vector<Ray>& rays) {
   DesignPolyline design;
@@ -67,12 +40,6 @@ struct Node {
   std::size_t vertex = npos;  // the design vertex it projects, if any
   bool gap_before = false;    // nodes between the previous node and this one missed
 };
-
-std::string vec_str(const Vec3d& v) {
-  std::ostringstream s;
-  s << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
-  return s.str();
-}
 
 void require(bool ok, const char* name, double value, const char* what) {
   if (ok) return;
@@ -107,9 +74,9 @@ std::vector<Vec3d> validate_design(const DesignPolyline& design) {
   for (std::size_t i = 0; i < n; ++i) {
     const std::string at = "design.vertices[" + std::to_string(i) + "]";
     if (!design.vertices[i].allFinite())
-      throw Error(std::string(kFn) + ": " + at + "=" + vec_str(design.vertices[i]) + " is not finite");
+      throw Error(std::string(kFn) + ": " + at + "=" + format_point(design.vertices[i]) + " is not finite");
     if (i > 0 && design.vertices[i] == design.vertices[i - 1])
-      throw Error(std::string(kFn) + ": " + at + "=" + vec_str(design.vertices[i]) + " repeats design.vertices[" +
+      throw Error(std::string(kFn) + ": " + at + "=" + format_point(design.vertices[i]) + " repeats design.vertices[" +
                   std::to_string(i - 1) + "]");
   }
   const std::size_t nd = design.directions.size();
@@ -121,7 +88,7 @@ std::vector<Vec3d> validate_design(const DesignPolyline& design) {
     const Vec3d& d = design.directions[i];
     const double norm = d.norm();
     if (!d.allFinite() || !(norm > 0) || !std::isfinite(norm))
-      throw Error(std::string(kFn) + ": design.directions[" + std::to_string(i) + "]=" + vec_str(d) +
+      throw Error(std::string(kFn) + ": design.directions[" + std::to_string(i) + "]=" + format_point(d) +
                   " is zero or not finite");
     unit[i] = d / norm;
   }

@@ -1,34 +1,25 @@
 #include <cloudcurves/estimate/cubic_fit.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
 #include <string>
 
-#include "format.h"
-#include "huge_pages.h"
+#include "core/frame.h"
+#include "core/huge_pages.h"
 #include "parallel_chunks.h"
 
 namespace cloudcurves {
-
-const char* status_name(PointStatus status) {
-  switch (status) {
-    case PointStatus::ok: return "ok";
-    case PointStatus::too_few_neighbours: return "too-few-neighbours";
-    case PointStatus::degenerate_normal: return "degenerate-normal";
-    case PointStatus::degenerate_fit: return "degenerate-fit";
-  }
-  return "unknown";
-}
 
 void validate(const CubicFitOptions& o, const char* function) {
   const std::string f = function;
   if (o.min_neighbours < 3)
     throw Error(f + ": fit min_neighbours=" + std::to_string(o.min_neighbours) + " is below 3 (7 unknowns)");
   if (!(o.min_normal_cos >= 0 && o.min_normal_cos < 1))
-    throw Error(f + ": fit min_normal_cos=" + estimate_detail::num(o.min_normal_cos) + " is outside [0, 1)");
+    throw Error(f + ": fit min_normal_cos=" + format_number(o.min_normal_cos) + " is outside [0, 1)");
 }
 
 namespace {
@@ -51,13 +42,9 @@ PointCurvature fit_point_curvature(const std::vector<Vec3f>& points, const std::
   if (!nf.allFinite()) return failed(PointStatus::degenerate_normal);
   if (count < static_cast<std::size_t>(options.min_neighbours)) return failed(PointStatus::too_few_neighbours);
 
-  // Orthonormal frame (u, v, w) with w = n, right-handed (Duff et al. 2017, branchless).
+  // Orthonormal frame (u, v, w) with w = n.
   const Vec3d w = nf.cast<double>().normalized();
-  const double sign = std::copysign(1.0, w.z());
-  const double a = -1.0 / (sign + w.z());
-  const double b = w.x() * w.y() * a;
-  const Vec3d u(1.0 + sign * w.x() * w.x() * a, sign * b, -sign * w.x());
-  const Vec3d v(b, sign + w.y() * w.y() * a, -w.y());
+  const auto [u, v] = core_detail::tangent_frame(w);
 
   const Vec3f p = points[i];
   // Scale for conditioning: the distance of the last kept neighbour (the farthest, as rows are
@@ -196,11 +183,11 @@ PrincipalCurvatures fit_curvature(const std::vector<Vec3f>& points, const std::v
     throw Error("fit_curvature: " + std::to_string(n) + " points, " + std::to_string(normals.size()) + " normals and " +
                 std::to_string(kept.size()) + " neighbour rows");
   PrincipalCurvatures out;
-  estimate_detail::assign_large(out.k1, n);
-  estimate_detail::assign_large(out.k2, n);
-  estimate_detail::assign_large(out.d1, n, Vec3f(Vec3f::Zero()));
-  estimate_detail::assign_large(out.d2, n, Vec3f(Vec3f::Zero()));
-  estimate_detail::assign_large(out.status, n, PointStatus::ok);
+  core_detail::assign_large(out.k1, n);
+  core_detail::assign_large(out.k2, n);
+  core_detail::assign_large(out.d1, n, Vec3f(Vec3f::Zero()));
+  core_detail::assign_large(out.d2, n, Vec3f(Vec3f::Zero()));
+  core_detail::assign_large(out.status, n, PointStatus::ok);
   estimate_detail::for_chunks(n, progress, "curvature", [&](std::size_t, std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       const PointCurvature c = fit_point_curvature(points, normals, i, kept.row(i), kept.count(i), options);

@@ -5,7 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "huge_pages.h"
+#include "core/frame.h"
+#include "core/huge_pages.h"
 #include "parallel_chunks.h"
 
 namespace cloudcurves::estimate_detail {
@@ -84,12 +85,9 @@ AngleSelector::AngleSelector(std::size_t k, double angle_deg) : k_(k) {
 std::size_t AngleSelector::select(const Vec3f* P, std::size_t i, const Vec3f& w, const std::uint32_t* row, float& far2) {
   far2 = 0;
   if (!w.allFinite()) return 0;
-  // Orthonormal tangent basis (Duff et al. 2017).
-  const float sign = std::copysign(1.f, w.z());
-  const float a = -1.f / (sign + w.z());
-  const float b = w.x() * w.y() * a;
-  const float ux = 1.f + sign * w.x() * w.x() * a, uy = sign * b, uz = -sign * w.x();
-  const float vx = b, vy = sign + w.y() * w.y() * a, vz = -w.y();
+  const core_detail::TangentFrame<float> frame = core_detail::tangent_frame(w);
+  const float ux = frame.u.x(), uy = frame.u.y(), uz = frame.u.z();
+  const float vx = frame.v.x(), vy = frame.v.y(), vz = frame.v.z();
   const float px = P[i].x(), py = P[i].y(), pz = P[i].z();
   float* tu = tu_.data();
   float* tv = tv_.data();
@@ -166,9 +164,9 @@ std::size_t AngleSelector::select(const Vec3f* P, std::size_t i, const Vec3f& w,
 }
 
 KeptBuilder::KeptBuilder(std::size_t n, std::size_t cap) : n_(n), cap_(cap) {
-  assign_large(out_.offsets, n + 1, std::uint64_t{0});
-  assign_large(out_.spacing, n, 0.f);
-  assign_large(slab_, n * cap, 0u);
+  core_detail::assign_large(out_.offsets, n + 1, std::uint64_t{0});
+  core_detail::assign_large(out_.spacing, n, 0.f);
+  core_detail::assign_large(slab_, n * cap, 0u);
 }
 
 void KeptBuilder::add(std::size_t i, const std::uint32_t* kept, std::size_t count, float spacing) {
@@ -179,7 +177,7 @@ void KeptBuilder::add(std::size_t i, const std::uint32_t* kept, std::size_t coun
 
 KeptNeighbours KeptBuilder::finish() {
   for (std::size_t i = 0; i < n_; ++i) out_.offsets[i + 1] += out_.offsets[i];
-  assign_large(out_.indices, static_cast<std::size_t>(out_.offsets[n_]), 0u);
+  core_detail::assign_large(out_.indices, static_cast<std::size_t>(out_.offsets[n_]), 0u);
   const std::size_t n = n_;
 #pragma omp parallel for schedule(static) if (n > kChunk)
   for (std::size_t i = 0; i < n; ++i) {

@@ -7,7 +7,8 @@
 #include <limits>
 #include <string>
 
-#include "huge_pages.h"
+#include "core/frame.h"
+#include "core/huge_pages.h"
 #include "kernels.h"
 #include "parallel_chunks.h"
 
@@ -46,11 +47,7 @@ namespace {
 // singular.
 Vec3f quadric_normal(const Vec3f* points, std::size_t i, const std::uint32_t* row, std::size_t k, const Vec3f& frame) {
   const Vec3d w = frame.cast<double>();
-  const double sign = std::copysign(1.0, w.z());
-  const double a = -1.0 / (sign + w.z());
-  const double b = w.x() * w.y() * a;
-  const Vec3d u(1.0 + sign * w.x() * w.x() * a, sign * b, -sign * w.x());
-  const Vec3d v(b, sign + w.y() * w.y() * a, -w.y());
+  const auto [u, v] = core_detail::tangent_frame(w);
   const Vec3f p = points[i];
   // Scale for conditioning: the farthest neighbour's distance (rows are nearest first; any
   // positive scale gives the same slopes in exact arithmetic).
@@ -140,7 +137,7 @@ std::vector<Vec3f> refine_normals(const std::vector<Vec3f>& points, const Neighb
     throw Error("refine_normals: " + std::to_string(n) + " points, " + std::to_string(neighbours.size()) +
                 " neighbour rows and " + std::to_string(frames.size()) + " frame normals");
   std::vector<Vec3f> normals;
-  estimate_detail::assign_large(normals, n, Vec3f(Vec3f::Zero()));
+  core_detail::assign_large(normals, n, Vec3f(Vec3f::Zero()));
   const std::size_t k = neighbours.k;
   const Vec3f* P = points.data();
   estimate_detail::for_chunks(n, progress, "normals", [&](std::size_t, std::size_t begin, std::size_t end) {
@@ -157,7 +154,7 @@ std::vector<Vec3f> estimate_normals(const std::vector<Vec3f>& points, const Neig
     throw Error("estimate_normals: the neighbour table has " + std::to_string(neighbours.size()) + " rows for " +
                 std::to_string(n) + " points");
   std::vector<Vec3f> normals;
-  estimate_detail::assign_large(normals, n, Vec3f(Vec3f::Zero()));
+  core_detail::assign_large(normals, n, Vec3f(Vec3f::Zero()));
   const std::size_t k = neighbours.k;
   estimate_detail::for_chunks(n, progress, "normals", [&](std::size_t, std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {

@@ -2,6 +2,7 @@
 #include <cloudcurves/spline/bspline.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 
 #include <algorithm>
 #include <array>
@@ -33,7 +34,7 @@ void validate(const BSplineCurve& curve, const char* function) {
     if (!std::isfinite(curve.knots[i]))
       throw Error(fn_prefix(function) + "curve.knots[" + std::to_string(i) + "] is not finite");
     if (i > 0 && curve.knots[i] < curve.knots[i - 1])
-      throw Error(fn_prefix(function) + "curve.knots[" + std::to_string(i) + "]=" + std::to_string(curve.knots[i]) +
+      throw Error(fn_prefix(function) + "curve.knots[" + std::to_string(i) + "]=" + format_number(curve.knots[i]) +
                   " is smaller than the knot before it");
   }
   if (!(curve.end() > curve.start())) throw Error(fn_prefix(function) + "curve has an empty parameter domain");
@@ -146,6 +147,18 @@ void basis_derivatives(const std::vector<double>& U, int p, std::size_t s, doubl
     factor *= (p - k);
   }
 }
+
+}  // namespace
+
+void basis_derivatives(const std::vector<double>& knots, int degree, std::size_t span, double u, int order,
+                       double* out) {
+  std::array<std::array<double, kMaxOrder>, kMaxOrder> ders{};
+  basis_derivatives(knots, degree, span, u, order, ders);
+  for (int k = 0; k <= order; ++k)
+    for (int j = 0; j <= degree; ++j) out[k * (degree + 1) + j] = ders[k][j];
+}
+
+namespace {
 
 void curve_derivatives(const BSplineCurve& curve, double u, int order, Vec3d* out) {
   const int p = curve.degree;
