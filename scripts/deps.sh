@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages the build and tests need, when any is missing. Safe to rerun.
 # The web app needs cpp-httplib (the server) and chromium (its browser tests); node and npm come
-# from Debian only where no node is installed (the npm packages need node >= 20: scripts/web.sh).
+# from Debian only where no node is installed (Debian 12's node 18 is enough: scripts/web.sh).
 set -euo pipefail
 packages=(build-essential cmake g++ clang libclang-rt-14-dev pkg-config
   libeigen3-dev libnanoflann-dev libcli11-dev nlohmann-json3-dev liblzf-dev zlib1g-dev
