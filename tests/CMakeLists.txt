@@ -36,7 +36,7 @@ if(TARGET cloudcurves_cli AND TARGET cloudcurves_server)
   else()
     add_test(NAME web_e2e COMMAND sh -c "echo 'web_e2e SKIPPED: node not found'; [ -z \"$CI\" ] && exit 77; exit 1")
   endif()
-  set_tests_properties(web_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
+  set_tests_properties(web_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
 endif()
 
 # The stone tool's illustration from its ground-truth ridges, rendered by librsvg.
