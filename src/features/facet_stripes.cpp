@@ -1,6 +1,7 @@
 #include <cloudcurves/features/facet_stripes.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/format.h>
 #include <cloudcurves/estimate/normals.h>
 
 #include <Eigen/Geometry>
@@ -40,7 +41,7 @@ bool side_normal(const FeatureInput& input, const std::vector<Neighbour>& found,
 
 void validate(const FacetStripeOptions& o, const char* function) {
   const auto bad = [&](const char* name, double v, const char* range) {
-    throw Error(std::string(function) + ": " + name + "=" + std::to_string(v) + " is outside " + range);
+    throw Error(std::string(function) + ": " + name + "=" + format_number(v) + " is outside " + range);
   };
   if (!(o.reach_spacings >= 4 && o.reach_spacings <= 256)) bad("reach_spacings", o.reach_spacings, "[4, 256]");
   if (!(o.max_turn_deg >= 0 && o.max_turn_deg <= 90)) bad("max_turn_deg", o.max_turn_deg, "[0, 90]");
