@@ -45,7 +45,7 @@ struct PointCurvature {
 //   -n_u / n_w = A u + B v + 3D u^2 + 2E u v + F v^2
 //   -n_v / n_w = B u + C v + E u^2 + 2F u v + 3G v^2
 // (the normal rows only where n_w > min_normal_cos), in coordinates scaled by the distance of the
-// last neighbour (the farthest when nbrs is nearest first) for conditioning, solved by Cholesky on
+// last neighbour (the farthest when nbrs is nearest first) for conditioning, solved by LDL^T on
 // the 7 x 7 normal equations in double. k1, k2 are minus
 // the eigenvalues of [[A, B], [B, C]] (w is along the outward normal, so a convex surface bends to
 // -w). A failed point gets NaN curvatures and directions and its status; an exact umbilic (k1 = k2)

@@ -30,7 +30,7 @@ struct CurvatureOptions {
                                     // orientation and the fit. quadric: refine_normals of the first
                                     // PCA normals; pca: PCA again (method.md B.1 as written, but the
                                     // cubic fit is far off with PCA normals: docs/curvature.md)
-  OrientationOptions orientation;   // method.md B.1: propagation, then outward per component
+  OrientationOptions orientation;   // method.md B.1: visibility by default (see orientation.h)
   CubicFitOptions fit;              // method.md B.4
 };
 

@@ -13,7 +13,7 @@ namespace cloudcurves {
 
 struct LineGrowingOptions {
   double slice = 0;                 // d, slab thickness (cloud units, > 0); the pipeline's default is
-                                    // 2 x the mean spacing (method.md B.6)
+                                    // 2 x the median spacing (method.md B.6)
   double cluster_distance = 0;      // single-linkage distance that groups a slab's feature points
                                     // into clusters; 0: the slab thickness d
   double max_axis_angle_deg = 60;   // a segment is added only if the new point's line direction is
