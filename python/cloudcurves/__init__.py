@@ -22,6 +22,7 @@ import numpy as _np
 from . import _core
 from ._core import (
     Cloud,
+    Curve,
     Spline,
     set_thread_count,
     thread_count,
@@ -30,7 +31,7 @@ from ._core import (
 __version__ = _core.__version__
 
 __all__ = [
-    "Cloud", "Spline", "read_cloud", "write_cloud", "set_thread_count", "thread_count",
+    "Cloud", "Curve", "Hits", "Spline", "read_cloud", "write_cloud", "project", "draw", "set_thread_count", "thread_count",
 ]
 
 
@@ -60,3 +61,60 @@ def write_cloud(path, cloud, *, ascii=False, precision=9):
     round-trips float32). What the format cannot hold becomes a RuntimeWarning.
     """
     _warn_all(_core._write_cloud(_os.fspath(path), cloud, ascii, precision))
+
+
+class Hits(_np.ndarray):
+    """The (M, 3) float64 points of cc.project, NaN rows for misses, with per-ray attributes:
+    status (list of str: 'converged', 'cloud-point', 'iteration-cap', 'miss', as the CLI's
+    "status"), iterations and subcloud ((M,) int64) and method."""
+
+    def __array_finalize__(self, obj):
+        if obj is None:
+            return
+        self.status = getattr(obj, "status", None)
+        self.iterations = getattr(obj, "iterations", None)
+        self.subcloud = getattr(obj, "subcloud", None)
+        self.method = getattr(obj, "method", None)
+
+
+def project(cloud, origins, directions, *, method="robust", eps=1e-6, h=1.0, max_iterations=100, progress=None):
+    """Projects the rays {origin, direction} onto the cloud (method.md A.1-A.3), as
+    ``cloudcurves project`` does.
+
+    origins, directions: (M, 3) arrays, world coordinates (directions need not be unit, must not
+    be zero). method: 'robust' or 'paper'; eps, h, max_iterations as the CLI's flags. Returns a
+    Hits array (M, 3) float64 with NaN rows for misses; .status holds one string per ray.
+    """
+    hits, status, iterations, subcloud, used = _core._project(
+        cloud, origins, directions, method=method, eps=eps, h=h, max_iterations=max_iterations, progress=progress)
+    out = hits.view(Hits)
+    out.status, out.iterations, out.subcloud, out.method = status, iterations, subcloud, used
+    return out
+
+
+def draw(cloud, design, *, mode="smooth-spline", gamma=0.5, degree=3, method="robust", eps=1e-6, h=1.0,
+         max_iterations=100, progress=None):
+    """Draws the design polylines onto the cloud (method.md A.5-A.7), as ``cloudcurves draw`` does.
+
+    design: the CLI's DESIGN.json document as a dict ({"polylines": [{"vertices": [...],
+    "direction": [x, y, z]}]}, or with a "camera" and "pixels"), or the path of such a file.
+    mode: 'explicit', 'subdivide', 'smooth', 'spline' or 'smooth-spline'; gamma in [0, 1]; degree
+    1..15; the projection keywords as in project(). Returns one Curve per polyline, in order. A
+    curve that misses the cloud raises ValueError (as the CLI); a partial one warns.
+    """
+    if isinstance(design, (str, bytes, _os.PathLike)):
+        text, path = "", _os.fspath(design)
+        if isinstance(path, bytes):
+            path = _os.fsdecode(path)
+    else:
+        try:
+            text, path = _json.dumps(design, allow_nan=False), ""
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"draw: design is not a JSON document: {e}") from None
+    curves = _core._draw(cloud, text, path, mode=mode, gamma=gamma, degree=degree, method=method, eps=eps, h=h,
+                         max_iterations=max_iterations, progress=progress)
+    for i, c in enumerate(curves):
+        if c.status == "partial":
+            _warnings.warn(f"draw: /polylines/{i}: {c.missed} node(s) missed the cloud and were dropped",
+                           RuntimeWarning, stacklevel=2)
+    return curves

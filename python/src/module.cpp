@@ -167,4 +167,5 @@ PYBIND11_MODULE(_core, m) {
                " control points>";
       });
   bind_cloud(m);
+  bind_projection(m);
 }
