@@ -22,6 +22,7 @@ import numpy as _np
 from . import _core
 from ._core import (
     Cloud,
+    Curvature,
     Curve,
     Spline,
     set_thread_count,
@@ -31,7 +32,7 @@ from ._core import (
 __version__ = _core.__version__
 
 __all__ = [
-    "Cloud", "Curve", "Hits", "Spline", "read_cloud", "write_cloud", "project", "draw", "set_thread_count", "thread_count",
+    "Cloud", "Curvature", "Curve", "Hits", "Spline", "read_cloud", "write_cloud", "project", "draw", "curvature", "set_thread_count", "thread_count",
 ]
 
 
@@ -118,3 +119,15 @@ def draw(cloud, design, *, mode="smooth-spline", gamma=0.5, degree=3, method="ro
             _warnings.warn(f"draw: /polylines/{i}: {c.missed} node(s) missed the cloud and were dropped",
                            RuntimeWarning, stacklevel=2)
     return curves
+
+
+def curvature(cloud, *, neighbours=30, progress=None, **options):
+    """Per-point normals, principal curvatures k1 >= k2 (1/unit, convex positive) and directions
+    (method.md B.1-B.4), as ``cloudcurves curvature`` computes them, in the cloud's order.
+
+    Keywords are the CLI's flags: neighbours, angle, smooth_iterations (absent: from the noise),
+    smoothing ('gaussian', 'taubin'), lambda_ (or 'lambda'), mu, sigma (the Gaussian width),
+    orient ('visibility', 'outward', 'viewpoint', 'input'), viewpoint=(x, y, z), fit_normals
+    ('quadric', 'pca'). Returns a Curvature with .normals .k1 .k2 .d1 .d2 .spacing .status.
+    """
+    return _core._curvature(cloud, neighbours=neighbours, progress=progress, **options)

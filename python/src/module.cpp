@@ -168,4 +168,5 @@ PYBIND11_MODULE(_core, m) {
       });
   bind_cloud(m);
   bind_projection(m);
+  bind_curvature(m);
 }
