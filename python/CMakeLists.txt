@@ -5,7 +5,7 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 2.10 CONFIG REQUIRED)
 pybind11_add_module(cloudcurves_python MODULE NO_EXTRAS  # NO_EXTRAS: no LTO, whose serial link takes minutes here
-  src/module.cpp src/cloud_bindings.cpp src/projection_bindings.cpp src/curvature_bindings.cpp)
+  src/module.cpp src/cloud_bindings.cpp src/projection_bindings.cpp src/curvature_bindings.cpp src/feature_bindings.cpp)
 set_target_properties(cloudcurves_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
 # src/ for io/cloud_builder.h: Cloud(points) builds its cloud as the readers do.
 target_include_directories(cloudcurves_python PRIVATE ${PROJECT_SOURCE_DIR}/src)

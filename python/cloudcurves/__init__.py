@@ -24,6 +24,8 @@ from ._core import (
     Cloud,
     Curvature,
     Curve,
+    FeatureLine,
+    FeatureLines,
     Spline,
     set_thread_count,
     thread_count,
@@ -32,7 +34,9 @@ from ._core import (
 __version__ = _core.__version__
 
 __all__ = [
-    "Cloud", "Curvature", "Curve", "Hits", "Spline", "read_cloud", "write_cloud", "project", "draw", "curvature", "set_thread_count", "thread_count",
+    "Cloud", "Curvature", "Curve", "FeatureLine", "FeatureLines", "Hits", "Spline",
+    "read_cloud", "write_cloud", "project", "draw", "curvature", "features", "illustration",
+    "set_thread_count", "thread_count",
 ]
 
 
@@ -131,3 +135,26 @@ def curvature(cloud, *, neighbours=30, progress=None, **options):
     ('quadric', 'pca'). Returns a Curvature with .normals .k1 .k2 .d1 .d2 .spacing .status.
     """
     return _core._curvature(cloud, neighbours=neighbours, progress=progress, **options)
+
+
+def features(cloud, *, progress=None, **options):
+    """Ridge and valley lines (method.md B.1-B.8), as ``cloudcurves features`` extracts them.
+
+    Keywords are the CLI's flags with underscores: sigma, bend, strength, ring=(inner, outer), axes,
+    keep_outliers, no_denoise, noise, slice, min_line, min_branch, sharp, no_close, junctions, the
+    estimation flags of curvature() (smooth_sigma for the Gaussian width) and the drawing flags
+    style, views, no_align, unit, scale (the defaults of illustration() for these lines). Returns
+    FeatureLines: a sequence of FeatureLine (.type 'ridge' | 'valley', .sharp, .points (K, 3)
+    world coordinates, .spline), with .report, .parameters and .to_json() (lines.json's text).
+    """
+    return _core._features(cloud, progress=progress, **options)
+
+
+def illustration(cloud, lines, **options):
+    """The SVG text of the line drawing of `lines` on `cloud` (method.md B.7).
+
+    lines: the FeatureLines of features(cloud) (then the drawing is the CLI's illustration.svg),
+    or any sequence of FeatureLine objects or (K, 3) arrays of world coordinates. Keywords: style
+    ('lithic', 'analysis'), views ('front,back', ...), no_align, unit, scale (0: automatic).
+    """
+    return _core._illustration(cloud, lines, **options)

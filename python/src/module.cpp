@@ -169,4 +169,5 @@ PYBIND11_MODULE(_core, m) {
   bind_cloud(m);
   bind_projection(m);
   bind_curvature(m);
+  bind_features(m);
 }

@@ -78,9 +78,13 @@ def test_all_nan_array():
         cc.Cloud(np.full((50, 3), np.nan))
 
 
-def test_empty_cloud_is_allowed():
+def test_empty_cloud_is_allowed_but_the_computations_refuse_it():
     cloud = cc.Cloud(np.empty((0, 3)))
     assert len(cloud) == 0 and cloud.points.shape == (0, 3)
+    with pytest.raises(ValueError):
+        cc.features(cloud)
+    with pytest.raises(ValueError):
+        cc.project(cloud, [[0, 0, 10]], [[0, 0, -1]])
 
 
 def test_normals_are_stored_unit():
