@@ -2,7 +2,7 @@
 (CLOUDCURVES_BUILD_PYTHON), which is then copied into the package. Nothing comes from PyPI when
 pip runs with --no-build-isolation: setuptools, wheel, pybind11 and cmake are Debian's.
 
-Environment: CLOUDCURVES_BUILD_DIR picks the CMake build folder (default build/python, kept between
+Environment: CLOUDCURVES_BUILD_DIR picks the CMake build folder (default build/pip, kept between
 installs so a second install only relinks); CMAKE_BUILD_PARALLEL_LEVEL the parallel jobs."""
 import os
 import shutil
@@ -27,7 +27,7 @@ def _pybind11_dir():
 
 class CMakeBuild(build_ext):
     def build_extension(self, ext):
-        build_dir = Path(os.environ.get("CLOUDCURVES_BUILD_DIR", ROOT / "build" / "python"))
+        build_dir = Path(os.environ.get("CLOUDCURVES_BUILD_DIR", ROOT / "build" / "pip"))
         if not build_dir.is_absolute():
             build_dir = ROOT / build_dir
         args = ["cmake", "-S", str(ROOT), "-B", str(build_dir), "-DCLOUDCURVES_BUILD_PYTHON=ON",

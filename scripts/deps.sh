@@ -7,7 +7,9 @@ packages=(build-essential cmake g++ clang libclang-rt-14-dev pkg-config
   libeigen3-dev libnanoflann-dev libcli11-dev nlohmann-json3-dev liblzf-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-ezdxf librsvg2-bin  # independent readers the tests check our DXF and SVG with
-  libcpp-httplib-dev chromium)
+  libcpp-httplib-dev chromium
+  python3-dev python3-venv python3-setuptools python3-wheel python3-pybind11 pybind11-dev  # the Python package
+  python3-numpy python3-pytest)
 command -v node >/dev/null || packages+=(nodejs)
 command -v npm >/dev/null || packages+=(npm)
 missing=()
