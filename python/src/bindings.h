@@ -6,6 +6,7 @@
 #include <cloudcurves/core/progress.h>
 #include <cloudcurves/estimate/curvature.h>
 #include <cloudcurves/index/kdtree.h>
+#include <cloudcurves/names.h>
 #include <cloudcurves/spline/bspline.h>
 
 #include <pybind11/numpy.h>
@@ -121,6 +122,17 @@ class Options {
   py::dict dict_;
   std::string function_;
 };
+
+// The value of keyword `option` named `value` (names.h, the CLI's names); the Error names the
+// function and the option.
+template <class E>
+E parse_option(const std::string& function, const char* option, const std::string& value) {
+  try {
+    return parse_name<E>(value);
+  } catch (const Error& e) {
+    throw Error(function + ": " + option + ": " + e.what());
+  }
+}
 
 // A copy of `cloud` indexed as the CLI indexes the cloud it loaded (index_cloud: spatial order,
 // input_order back to the source), so that results equal the CLI's. Call with the GIL released.

@@ -15,21 +15,13 @@ namespace {
 constexpr double kMaxNeighbourEntries = 1 << 28;
 const int kDefaultNeighbours = CurvatureOptions{}.neighbours;
 
-void require_member(const std::string& function, const char* name, const std::string& value,
-                    std::initializer_list<const char*> names) {
-  std::string list;
-  for (const char* n : names) {
-    if (value == n) return;
-    list += (list.empty() ? "" : ", ") + std::string(n);
-  }
-  throw Error(function + ": " + name + "='" + value + "' is not one of " + list);
-}
 }  // namespace
 
 CurvatureOptions estimate_options(Options& o, const char* smooth_sigma, const Cloud& cloud) {
   const std::string& fn = o.function();
   CurvatureOptions options;
-  std::string smoothing = "gaussian", orient = "visibility", fit_normals = "quadric";
+  std::string smoothing = name_of(options.smoothing.method), orient = name_of(options.orientation.method),
+              fit_normals = name_of(options.fit_normals);
   std::vector<double> viewpoint;
   o.take("neighbours", options.neighbours);
   o.take("angle", options.select_angle_deg);
@@ -48,18 +40,13 @@ CurvatureOptions estimate_options(Options& o, const char* smooth_sigma, const Cl
     throw Error(fn + ": angle must be in [0, 179] degrees");
   if (iterations && (options.smoothing.iterations < 0 || options.smoothing.iterations > 1000))
     throw Error(fn + ": smooth_iterations=" + std::to_string(options.smoothing.iterations) + " is outside 0..1000");
-  require_member(fn, "smoothing", smoothing, {"gaussian", "taubin"});
-  require_member(fn, "orient", orient, {"visibility", "outward", "viewpoint", "input"});
-  require_member(fn, "fit_normals", fit_normals, {"quadric", "pca"});
   // EstimateFlags::resolve.
   options.adaptive_smoothing = !iterations;
-  options.smoothing.method = smoothing == "taubin" ? SmoothingMethod::taubin : SmoothingMethod::gaussian;
-  options.fit_normals = fit_normals == "pca" ? NormalMethod::pca : NormalMethod::quadric;
-  if (orient == "input") options.orientation.method = OrientationMethod::input_normals;
-  if (orient == "outward") options.orientation.method = OrientationMethod::outward;
-  if (orient == "viewpoint") {
+  options.smoothing.method = parse_option<SmoothingMethod>(fn, "smoothing", smoothing);
+  options.fit_normals = parse_option<NormalMethod>(fn, "fit_normals", fit_normals);
+  options.orientation.method = parse_option<OrientationMethod>(fn, "orient", orient);
+  if (options.orientation.method == OrientationMethod::viewpoint) {
     if (viewpoint.size() != 3) throw Error(fn + ": orient='viewpoint' needs viewpoint=(x, y, z)");
-    options.orientation.method = OrientationMethod::viewpoint;
   } else if (!viewpoint.empty()) {
     throw Error(fn + ": viewpoint is only used with orient='viewpoint'");
   }

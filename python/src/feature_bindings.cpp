@@ -20,7 +20,7 @@ constexpr double kMaxRingSpacings = 50;
 
 // --style, --views, --no-align, --unit, --scale: the drawing flags of `features`.
 struct DrawingFlags {
-  std::string style = "lithic", views = "front,back", unit = "mm";
+  std::string style = to_string(IllustrationOptions{}.style), views = "front,back", unit = "mm";
   bool no_align = false;
   double scale = 0;  // 0: automatic_scale
   void take(Options& o) {
@@ -29,8 +29,7 @@ struct DrawingFlags {
     o.take("no_align", no_align);
     o.take("unit", unit);
     o.take("scale", scale);
-    if (style != "lithic" && style != "analysis")
-      throw Error(o.function() + ": style='" + style + "' is not one of lithic, analysis");
+    parse_option<IllustrationStyle>(o.function(), "style", style);
     if (!(scale >= 0 && std::isfinite(scale))) throw Error(o.function() + ": scale must be a non-negative number");
   }
 };
@@ -90,7 +89,7 @@ void non_negative(const Options& o, const char* name, double v) {
 PyFeatureLines features(const CloudHandle& held, const py::kwargs& kwargs) {
   Options o(kwargs, "features");
   FeatureLineOptions lines;
-  std::string strength = "prominence", junctions = "continue";
+  std::string strength = "prominence", junctions = to_string(FeatureLineOptions{}.junctions);
   std::vector<double> ring = {6, 12};
   bool no_close = false, keep_outliers = false, no_denoise = false;
   double noise = 0;
@@ -125,8 +124,6 @@ PyFeatureLines features(const CloudHandle& held, const py::kwargs& kwargs) {
     throw Error("features: slice must be in (0, " + format_number(kMaxSliceSpacings) + "] spacings");
   if (strength != "prominence" && strength != "curvature")
     throw Error("features: strength='" + strength + "' is not one of prominence, curvature");
-  if (junctions != "continue" && junctions != "split")
-    throw Error("features: junctions='" + junctions + "' is not one of continue, split");
   if (ring.size() != 2) throw Error("features: ring must be (inner, outer)");
   non_negative(o, "ring", ring[0]);
   non_negative(o, "ring", ring[1]);
@@ -134,7 +131,7 @@ PyFeatureLines features(const CloudHandle& held, const py::kwargs& kwargs) {
     throw Error("features: ring=(" + format_number(ring[0]) + ", " + format_number(ring[1]) +
                 "): outer must exceed inner and be at most " + format_number(kMaxRingSpacings) +
                 " spacings (the time grows with the ring's area)");
-  lines.junctions = junctions == "split" ? JunctionRule::split : JunctionRule::continue_;
+  lines.junctions = parse_option<JunctionRule>("features", "junctions", junctions);
   lines.close_open_ends = !no_close;
   lines.prominence = strength == "prominence";
   lines.ring.inner_spacings = ring[0];
@@ -219,7 +216,7 @@ std::string illustration(const CloudHandle& held, const py::handle& lines, const
   flags.take(o);
   o.finish();
   IllustrationOptions drawing;
-  drawing.style = flags.style == "analysis" ? IllustrationStyle::analysis : IllustrationStyle::lithic;
+  drawing.style = parse_option<IllustrationStyle>("illustration", "style", flags.style);
   drawing.views = split_views("illustration", flags.views);
   drawing.align = !flags.no_align;
   drawing.unit = flags.unit;

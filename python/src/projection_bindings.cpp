@@ -18,11 +18,9 @@ namespace {
 // --method, --eps, --h, --max-iterations (projection_flags.cpp), checked as the CLI checks them.
 ProjectionOptions projection_options(Options& o) {
   ProjectionOptions p;
-  std::string method = "robust";
+  std::string method = to_string(p.method);
   o.take("method", method);
-  if (method != "robust" && method != "paper")
-    throw Error(o.function() + ": method='" + method + "' is not a method (robust, paper)");
-  p.method = method == "paper" ? ProjectionMethod::paper : ProjectionMethod::robust;
+  p.method = parse_option<ProjectionMethod>(o.function(), "method", method);
   o.take("eps", p.eps);
   o.take("h", p.h);
   o.take("max_iterations", p.max_iterations);
@@ -118,7 +116,7 @@ py::list draw(const PyCloud& held, const std::string& design_text, const std::st
   o.finish();
   if (!(gamma >= 0 && gamma <= 1)) throw Error("draw: gamma=" + std::to_string(gamma) + " is outside [0, 1]");
   if (degree < 1 || degree > 15) throw Error("draw: degree=" + std::to_string(degree) + " is outside 1..15");
-  options.mode = parse_name<DrawMode>(mode);
+  options.mode = parse_option<DrawMode>("draw", "mode", mode);
   options.gamma = gamma;
   options.degree = degree;
   const std::string name = design_path.empty() ? "design" : design_path;
