@@ -10,6 +10,8 @@
 #include <memory>
 #include <string>
 
+#include "side_plane.h"
+
 namespace cloudcurves {
 
 namespace {
@@ -38,7 +40,6 @@ Subset make_subset(const FeatureInput& input, const std::vector<std::uint32_t>& 
   return s;
 }
 
-Vec3f across_direction(const FeatureInput& in, std::size_t i) { return in.k1[i] >= -in.k2[i] ? in.d1[i] : in.d2[i]; }
 
 }  // namespace
 
@@ -142,29 +143,6 @@ FeatureGraph link_crest_points(const FeatureInput& input, const std::vector<std:
   return out;
 }
 
-namespace {
-
-// The plane of the points of `found` on one side of q: lateral offset (along u) in (gap, width]
-// in the direction `side` (not so far that the next crease's face joins in), and no farther than
-// `along` ahead or behind along t.
-bool side_plane(const FeatureInput& input, const std::vector<Neighbour>& found, const Vec3d& q, const Vec3d& t,
-                const Vec3d& u, double side, double gap, double width, double along, Vec3d& centroid, Vec3d& normal) {
-  std::vector<std::uint32_t> members;
-  for (const Neighbour& f : found) {
-    const Vec3d e = input.positions[f.index].cast<double>() - q;
-    const double across = side * e.dot(u);
-    if (across > gap && across <= width && std::abs(e.dot(t)) <= along) members.push_back(f.index);
-  }
-  if (members.size() < 6) return false;
-  const LocalPlane plane = fit_local_plane(input.positions, members.data(), members.size());
-  if (plane.fit.degenerate) return false;
-  centroid = plane.centroid;
-  normal = plane.fit.normal;
-  return true;
-}
-
-}  // namespace
-
 std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree, double spacing,
                                    const std::vector<float>& strength, const std::vector<std::uint32_t>& points,
                                    double sigma, const std::vector<std::uint32_t>& line_points, const CrestOptions& o) {
@@ -208,10 +186,17 @@ std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree
     Vec3d q = out[k];
     for (int round = 0; round < 2; ++round) {
       tree.radius(q.cast<float>(), static_cast<float>(2 * o.suppress_radius), found);
-      Vec3d ca, na, cb, nb;
-      if (!side_plane(input, found, q, td, ud, 1, gap, 2 * o.suppress_radius, 2 * o.slice, ca, na) ||
-          !side_plane(input, found, q, td, ud, -1, gap, 2 * o.suppress_radius, 2 * o.slice, cb, nb))
+      features_detail::SideWindow window;
+      window.q = q;
+      window.t = td;
+      window.u = ud;
+      window.gap = gap;
+      window.width = 2 * o.suppress_radius;
+      window.along = 2 * o.slice;
+      LocalPlane a, b;
+      if (!features_detail::side_plane(input, found, window, 1, a) || !features_detail::side_plane(input, found, window, -1, b))
         break;
+      const Vec3d &ca = a.centroid, &na = a.fit.normal, &cb = b.centroid, &nb = b.fit.normal;
       const double c = na.dot(nb);
       if (std::abs(c) > min_dihedral_cos) break;  // no crease here: a rounded ridge stays as it is
       // The point of both planes nearest to q: q - [na nb] G^-1 r with G the Gram matrix.

@@ -10,34 +10,9 @@
 #include <cmath>
 #include <string>
 
+#include "side_plane.h"
+
 namespace cloudcurves {
-
-namespace {
-
-Vec3f across_direction(const FeatureInput& in, std::size_t i) { return in.k1[i] >= -in.k2[i] ? in.d1[i] : in.d2[i]; }
-
-// The unit normal of the plane through the cloud points of `found` on one side of q (offset
-// across, along u, in (gap, width] towards `side`; within `along` of q along t; no higher above
-// or below q, along n, than a face turned by max_turn would rise, plus `slack`: the other face of
-// a thin sheet is not this side's face). False when they are too few or have no plane.
-bool side_normal(const FeatureInput& input, const std::vector<Neighbour>& found, const Vec3d& q, const Vec3d& t,
-                 const Vec3d& u, const Vec3d& n, double side, double gap, double width, double along, double rise,
-                 double slack, std::vector<std::uint32_t>& members, Vec3d& normal) {
-  members.clear();
-  for (const Neighbour& f : found) {
-    const Vec3d e = input.positions[f.index].cast<double>() - q;
-    const double across = side * e.dot(u);
-    if (across > gap && across <= width && std::abs(e.dot(t)) <= along && std::abs(e.dot(n)) <= rise * across + slack)
-      members.push_back(f.index);
-  }
-  if (members.size() < 6) return false;
-  const LocalPlane plane = fit_local_plane(input.positions, members.data(), members.size());
-  if (plane.fit.degenerate) return false;
-  normal = plane.fit.normal;
-  return true;
-}
-
-}  // namespace
 
 void validate(const FacetStripeOptions& o, const char* function) {
   const auto bad = [&](const char* name, double v, const char* range) {
@@ -82,7 +57,6 @@ std::vector<bool> facet_stripes(const FeatureInput& input, const KdTree& tree, d
 #pragma omp parallel if (point_of.size() > 256)
   {
     std::vector<Neighbour> found, cloud_found;
-    std::vector<std::uint32_t> members;
 #pragma omp for schedule(dynamic, 64)
     for (std::int64_t kk = 0; kk < static_cast<std::int64_t>(point_of.size()); ++kk) {
       const auto k = static_cast<std::size_t>(kk);
@@ -116,11 +90,21 @@ std::vector<bool> facet_stripes(const FeatureInput& input, const KdTree& tree, d
         if (d > 0) width = std::min(width, 0.5 * d);
       if (width <= gap + spacing) continue;
       tree.radius(input.positions[i], static_cast<float>(std::hypot(width, along)), cloud_found);
-      Vec3d na, nb;
-      if (!side_normal(input, cloud_found, p, t, u, n, 1, gap, width, along, rise, spacing, members, na) ||
-          !side_normal(input, cloud_found, p, t, u, n, -1, gap, width, along, rise, spacing, members, nb))
+      features_detail::SideWindow window;
+      window.q = p;
+      window.t = t;
+      window.u = u;
+      window.gap = gap;
+      window.width = width;
+      window.along = along;
+      window.n = n;  // this sheet only: a facet's neighbour rises by at most tan(max_turn) x offset
+      window.max_rise = rise;
+      window.slack = spacing;
+      LocalPlane a, b;
+      if (!features_detail::side_plane(input, cloud_found, window, 1, a) ||
+          !features_detail::side_plane(input, cloud_found, window, -1, b))
         continue;
-      low_turn[k] = std::abs(na.dot(nb)) > turn_cos;
+      low_turn[k] = std::abs(a.fit.normal.dot(b.fit.normal)) > turn_cos;
     }
   }
   // A line is a facet edge when most of its points turn little and have a parallel line on

@@ -36,6 +36,11 @@ inline const Vec3f& line_direction(const FeatureInput& in, std::size_t i) {
   return in.k1[i] >= -in.k2[i] ? in.d2[i] : in.d1[i];
 }
 
+// Across the line at a point: the principal direction of the larger-magnitude curvature.
+inline const Vec3f& across_direction(const FeatureInput& in, std::size_t i) {
+  return in.k1[i] >= -in.k2[i] ? in.d1[i] : in.d2[i];
+}
+
 enum class FeatureType : std::uint8_t { ridge, valley };
 const char* to_string(FeatureType type);  // "ridge", "valley" (names.h)
 

@@ -1,0 +1,30 @@
+#pragma once
+// The plane of the cloud points on one side of a line point, leaving out the rounded band at the
+// line itself: what the crease placement (crest_lines.cpp) and the facet-edge test
+// (facet_stripes.cpp) fit on either side. Internal to the features module.
+#include <cloudcurves/estimate/normals.h>
+#include <cloudcurves/features/feature_input.h>
+#include <cloudcurves/index/kdtree.h>
+
+#include <cmath>
+#include <vector>
+
+namespace cloudcurves::features_detail {
+
+struct SideWindow {
+  Vec3d q = Vec3d::Zero();  // the line point
+  Vec3d t = Vec3d::Zero();  // the line's direction there
+  Vec3d u = Vec3d::Zero();  // across the line, in the surface
+  double gap = 0;           // points at an offset across (along u) in (gap, width] ...
+  double width = 0;
+  double along = 0;         // ... and within this of q along t
+  Vec3d n = Vec3d::Zero();  // optional: no higher above or below q along n than
+  double max_rise = INFINITY, slack = 0;  // max_rise x offset + slack (the other face of a thin sheet)
+};
+
+// The PCA plane of the points of `found` in the window on the side `side` (+1: along u, -1:
+// against it). False when fewer than 6 points are there or they have no plane.
+bool side_plane(const FeatureInput& input, const std::vector<Neighbour>& found, const SideWindow& w, double side,
+                LocalPlane& plane);
+
+}  // namespace cloudcurves::features_detail
