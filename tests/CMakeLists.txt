@@ -30,14 +30,20 @@ endif()
 # End-to-end tests of the web app in headless Chromium (Playwright). They need node, `npm ci` in
 # apps/server/web (scripts/web.sh) and /usr/bin/chromium (scripts/deps.sh installs both); without
 # them the test reports itself skipped, except under CI=true, where it fails.
+# One CTest per file apps/server/web/test/e2e*.mjs (e2e.mjs: web_e2e, e2e_NAME.mjs: web_e2e_NAME);
+# test/harness.mjs is what they share.
 if(TARGET cloudcurves_cli AND TARGET cloudcurves_server)
-  if(CLOUDCURVES_NODE)
-    add_test(NAME web_e2e COMMAND ${CLOUDCURVES_NODE} ${PROJECT_SOURCE_DIR}/apps/server/web/test/e2e.mjs
-             $<TARGET_FILE:cloudcurves_cli>)
-  else()
-    add_test(NAME web_e2e COMMAND sh -c "echo 'web_e2e SKIPPED: node not found'; [ -z \"$CI\" ] && exit 77; exit 1")
-  endif()
-  set_tests_properties(web_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
+  file(GLOB web_e2e_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/server/web/test/e2e*.mjs)
+  foreach(file IN LISTS web_e2e_files)
+    get_filename_component(stem ${file} NAME_WE)
+    string(REPLACE "e2e" "web_e2e" name ${stem})
+    if(CLOUDCURVES_NODE)
+      add_test(NAME ${name} COMMAND ${CLOUDCURVES_NODE} ${file} $<TARGET_FILE:cloudcurves_cli>)
+    else()
+      add_test(NAME ${name} COMMAND sh -c "echo '${name} SKIPPED: node not found'; [ -z \"$CI\" ] && exit 77; exit 1")
+    endif()
+    set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
+  endforeach()
 endif()
 
 # The stone tool's illustration from its ground-truth ridges, rendered by librsvg.

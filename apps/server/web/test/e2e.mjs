@@ -4,169 +4,24 @@
 // curves, two tabs, export files, reload and localStorage restore, the feature panel; the API and
 // the page without the run's token.
 //
-// Usage: node test/e2e.mjs PATH/TO/cloudcurves
-// Exit 77 (CTest: skipped) when playwright-core or chromium is missing, except under CI=true.
-// Screenshots go to $CLOUDCURVES_E2E_SHOTS (kept), else into the scratch folder (removed at the end).
-import { spawn, execFileSync } from 'node:child_process';
-import { existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
-import { tmpdir } from 'node:os';
-import { dirname, join, resolve } from 'node:path';
-import { fileURLToPath } from 'node:url';
+// Usage: node test/e2e.mjs PATH/TO/cloudcurves (test/harness.mjs: skips, screenshots)
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
+import {
+  session, call, get, shot, idle, nearest, length, turning, frontPoint, canvasBox, clickWorld, openPage,
+  waitReady, startSession, stopSession,
+} from './harness.mjs';
 
-const here = dirname(fileURLToPath(import.meta.url));
-const CHROMIUM = process.env.CLOUDCURVES_CHROMIUM || '/usr/bin/chromium';
-const cli = resolve(process.argv[2] || join(here, '../../../../build/bin/cloudcurves'));
-
-function skip(why) {
-  if (process.env.CI) {
-    console.error(`web e2e: FAILED (CI=true and ${why}; scripts/deps.sh and scripts/web.sh install what is needed)`);
-    process.exit(1);
-  }
-  console.log(`web e2e: SKIPPED: ${why} (bash scripts/deps.sh && bash scripts/web.sh install it)`);
-  process.exit(77);
-}
-
-let chromium;
-try {
-  ({ chromium } = await import('playwright-core'));
-} catch (e) {
-  skip('npm package playwright-core is not installed in apps/server/web');
-}
-if (!existsSync(CHROMIUM)) skip(`${CHROMIUM} not found (Debian package chromium)`);
-if (!existsSync(cli)) {
-  console.error(`web e2e: ${cli} not found`);
-  process.exit(1);
-}
-
-const scratch = mkdtempSync(join(tmpdir(), 'cloudcurves-e2e-'));
-const shots = process.env.CLOUDCURVES_E2E_SHOTS || join(scratch, 'shots');
-mkdirSync(shots, { recursive: true });
-if (process.env.CLOUDCURVES_E2E_SHOTS) console.log(`web e2e: screenshots in ${shots}`);
-
-let server, printed, url, token, context, page, cloud, info;
-
-// fetch of the API with the run's token, as the page sends it.
-function call(path, init = {}) {
-  return fetch(url + path.replace(/^\//, ''), { ...init, headers: { ...(init.headers || {}), Authorization: `Bearer ${token}` } });
-}
-
-async function get(path) {
-  const res = await call(path);
-  assert.ok(res.ok, `GET ${path}: ${res.status}`);
-  return res.json();
-}
-
-async function shot(name) {
-  await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
-  await page.screenshot({ path: join(shots, name) });
-}
-
-async function idle(p = page) {
-  await p.evaluate(() => window.cloudcurves.idle());
-}
-
-// Distance from q to the nearest cloud point (brute force over the full point buffer, local frame).
-function nearest(q) {
-  const o = info.origin, x = q[0] - o[0], y = q[1] - o[1], z = q[2] - o[2];
-  let best = Infinity;
-  for (let i = 0; i < cloud.length; i += 3) {
-    const d = (cloud[i] - x) ** 2 + (cloud[i + 1] - y) ** 2 + (cloud[i + 2] - z) ** 2;
-    if (d < best) best = d;
-  }
-  return Math.sqrt(best);
-}
-
-function length(points) {
-  let l = 0;
-  for (let i = 1; i < points.length; ++i) l += Math.hypot(...points[i].map((v, k) => v - points[i - 1][k]));
-  return l;
-}
-
-// Total turning angle (radians) of a polyline: wrinkles add to it, a smooth curve keeps it low.
-function turning(points) {
-  let t = 0;
-  for (let i = 1; i + 1 < points.length; ++i) {
-    const a = points[i].map((v, k) => v - points[i - 1][k]), b = points[i + 1].map((v, k) => v - points[i][k]);
-    const na = Math.hypot(...a), nb = Math.hypot(...b);
-    if (na === 0 || nb === 0) continue;
-    t += Math.acos(Math.max(-1, Math.min(1, (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / (na * nb))));
-  }
-  return t;
-}
-
-// A cloud point on the side of the last that faces the camera (-y), at x and z: a pixel to click.
-function frontPoint(x, z) {
-  let best = null;
-  for (let i = 0; i < cloud.length; i += 3) {
-    if (Math.abs(cloud[i] - x) > 2 || Math.abs(cloud[i + 2] - z) > 2) continue;
-    if (!best || cloud[i + 1] < best[1]) best = [cloud[i], cloud[i + 1], cloud[i + 2]];
-  }
-  assert.ok(best, `no cloud point near x=${x} z=${z}`);
-  return best.map((v, k) => v + info.origin[k]);
-}
-
-async function canvasBox(p = page) {
-  return p.locator('#canvas').boundingBox();
-}
-
-async function clickWorld(p, world) {
-  const s = await p.evaluate((w) => window.cloudcurves.screenOf(w), world);
-  assert.ok(s, 'point behind the camera');
-  const box = await canvasBox(p);
-  await p.mouse.click(box.x + s[0], box.y + s[1]);
-  await idle(p);
-  return s;
-}
-
-async function openPage() {
-  const p = await context.newPage();
-  p.on('pageerror', (e) => console.error('page error:', e.message));
-  await p.goto(printed);
-  await p.waitForFunction(() => document.body.dataset.ready, null, { timeout: 60000 });
-  assert.equal(await p.evaluate(() => document.body.dataset.ready), 'true', 'the page failed to start');
-  return p;
-}
+let page, cloud, info, context, url;
 
 before(async () => {
-  const cloudFile = join(scratch, 'last.ply');
-  // A scan-like last: 0.3 mm of noise along the normals, so plain projections wrinkle (method.md A.6).
-  execFileSync(cli, ['sample', 'last', '-n', '100000', '--noise', '0.3', '-o', cloudFile, '-q']);
-  server = spawn(cli, ['serve', cloudFile, '--port', '0', '-q'], { stdio: ['ignore', 'pipe', 'inherit'] });
-  printed = await new Promise((resolveUrl, reject) => {
-    let out = '';
-    server.stdout.on('data', (d) => {
-      out += d;
-      const m = out.match(/http:\/\/\S+\/\?token=\w+/);
-      if (m) resolveUrl(m[0]);
-    });
-    server.on('exit', (code) => reject(new Error(`cloudcurves serve exited with ${code}: ${out}`)));
-  });
-  const address = new URL(printed);
-  url = `${address.origin}/`;
-  token = address.searchParams.get('token');
-  const home = await (await fetch(url)).text();
-  assert.ok(!home.includes('cloudcurves-fallback-page'),
-    'the program serves the "front end not built" page: run scripts/web.sh before building');
-  info = await get('/api/info');
-  cloud = new Float32Array(await (await call('api/points')).arrayBuffer());
-  context = await chromium.launchPersistentContext(join(scratch, 'chromium-profile'), {
-    executablePath: CHROMIUM,
-    headless: true,
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--no-first-run'],
-    viewport: { width: 1200, height: 760 },
-    acceptDownloads: true,
-  });
-  page = await openPage();
+  await startSession();
+  ({ page, cloud, info, context, url } = session);
 });
 
-after(async () => {
-  if (context) await context.close();
-  if (server) server.kill('SIGTERM');
-  rmSync(scratch, { recursive: true, force: true });
-  if (!process.env.CLOUDCURVES_E2E_SHOTS) console.log('web e2e: set CLOUDCURVES_E2E_SHOTS=DIR to keep the screenshots');
-});
+after(stopSession);
 
 test('the page shows the whole cloud', async () => {
   const shown = await page.evaluate(() => window.cloudcurves.state.shownPoints);
@@ -281,7 +136,7 @@ test('a second tab sees the same curves and can edit them', async () => {
 
 async function download(format) {
   const [dl] = await Promise.all([page.waitForEvent('download'), page.locator(`button.export[data-format=${format}]`).click()]);
-  const file = join(scratch, `export.${format}`);
+  const file = join(session.scratch, `export.${format}`);
   await dl.saveAs(file);
   assert.equal(dl.suggestedFilename(), `curves.${format}`);
   return readFileSync(file, 'utf8');
@@ -310,7 +165,7 @@ test('export buttons download OBJ, JSON, SVG and DXF files of the curves', async
 test('reload keeps the design; after a server-side loss it comes back from localStorage', async () => {
   const c = await get(`/api/curves/${first}`);
   await page.reload();
-  await page.waitForFunction(() => document.body.dataset.ready === 'true', null, { timeout: 60000 });
+  await waitReady(page);
   let shown = await page.evaluate(() => window.cloudcurves.state.curves.map((x) => x.id));
   assert.deepEqual(shown, [first]);
   // Simulate a restarted server: its curves are gone, the browser still has them.
@@ -318,7 +173,7 @@ test('reload keeps the design; after a server-side loss it comes back from local
   assert.equal(res.status, 200);
   assert.equal((await get('/api/curves')).curves.length, 0);
   await page.reload();
-  await page.waitForFunction(() => document.body.dataset.ready === 'true', null, { timeout: 60000 });
+  await waitReady(page);
   const back = (await get('/api/curves')).curves;
   assert.equal(back.length, 1);
   assert.equal(back[0].id, first);
