@@ -51,9 +51,11 @@ int run_draw(const DrawCommandOptions& o, const GlobalOptions& global) {
   for (std::size_t c = 0; c < design.size(); ++c) {
     DesignPolyline local = design[c].polyline;
     for (auto& v : local.vertices) v -= cloud.origin;
+    DrawOptions curve_options = options;
+    curve_options.closed = design[c].closed;
     DrawnCurve drawn;
     try {
-      drawn = draw_curve(context, local, options);
+      drawn = draw_curve(context, local, curve_options);
     } catch (const Error& e) {
       throw Error(o.design + ": /polylines/" + std::to_string(c) + ": " + e.what());
     }
@@ -81,7 +83,7 @@ Command add_draw_command(CLI::App& app, const GlobalOptions& global) {
   CLI::App* sub = app.add_subcommand("draw", "Draw design polylines onto the cloud (method.md A.5-A.7)");
   sub->add_option("CLOUD", options->cloud, "Point cloud")->required();
   sub->add_option("--design", options->design,
-                  "DESIGN.json: {\"polylines\": [{\"vertices\": [...], \"directions\": [...] | \"direction\": [x, y, z]}]} "
+                  "DESIGN.json: {\"polylines\": [{\"vertices\": [...], \"directions\": [...] | \"direction\": [x, y, z], \"closed\"?: bool}]} "
                   "or {\"camera\": {\"view\", \"projection\", \"viewport\"}, \"polylines\": [{\"pixels\": [...]}]}")
       ->required();
   sub->add_option("--mode", options->mode, "explicit (Def. 2), subdivide (Def. 3), smooth (Def. 4), spline (Def. 5), smooth-spline (Def. 6)")

@@ -28,7 +28,7 @@ struct ServeCommandOptions {
   std::string cloud, host = "127.0.0.1";
   int port = 8080;
   bool open = false, log = false, no_token = false;
-  std::string token;
+  std::string token, units = "units";
   double max_body_mb = 8;
   InputOptions input;
 };
@@ -66,6 +66,7 @@ int run_serve(const ServeCommandOptions& o, const GlobalOptions& global) {
   options.log_requests = o.log;
   options.token = o.token;
   options.require_token = !o.no_token;
+  options.units = o.units;
   const std::size_t n = loaded.cloud.size();
   server::Server server(std::move(loaded.cloud), std::filesystem::path(o.cloud).filename().string(), options);
   server.bind();
@@ -102,6 +103,10 @@ Command add_serve_command(CLI::App& app, const GlobalOptions& global) {
   sub->add_option("--host", options->host, "Address to listen on (127.0.0.1: this computer only)")->capture_default_str();
   sub->add_flag("--open", options->open, "Open the page in the desktop's browser (xdg-open)");
   sub->add_option("--max-body-mb", options->max_body_mb, "Largest request body accepted, MiB")->capture_default_str();
+  sub->add_option("--units", options->units,
+                  "The cloud's length unit, shown with every length in the page (\"units\": unknown)")
+      ->check(CLI::IsMember({"mm", "cm", "m", "in", "ft", "unit", "units"}))
+      ->capture_default_str();
   sub->add_flag("--log", options->log, "Print one line per request on stderr");
   auto* token = sub->add_option("--token", options->token,
                                 "The secret every API call must carry (default: a random one per run, printed in the address)")

@@ -58,6 +58,7 @@ DesignEntry parse_polyline(const JsonInput& in, const nlohmann::json& item, cons
     if (!id.is_string() && !id.is_number_integer()) in.fail(where + "/id", "expected a string or integer");
     entry.id = id.is_string() ? id.get<std::string>() : std::to_string(id.get<long long>());
   }
+  if (item.contains("closed")) entry.closed = in.boolean(item["closed"], where + "/closed");
   const std::string need = "at least " + std::to_string(min_vertices) + (min_vertices == 1 ? " is" : " are") + " needed";
   DesignPolyline& poly = entry.polyline;
   if (item.contains("pixels")) {

@@ -37,10 +37,12 @@ std::vector<Ray> parse_rays(const JsonInput& in, const nlohmann::json& list, con
 
 // One design polyline of a DESIGN.json: {"id"?: string | integer, "vertices": [[x, y, z], ...],
 // "directions": [[x, y, z], ...] | "direction": [x, y, z]} or {"id"?, "pixels": [[px, py], ...]}
-// when `camera` (the document's top-level "camera") is given. World coordinates.
+// when `camera` (the document's top-level "camera") is given, and "closed"?: bool (default false:
+// the curve returns to its first vertex). World coordinates.
 struct DesignEntry {
   std::string id;
   DesignPolyline polyline;
+  bool closed = false;
 };
 DesignEntry parse_polyline(const JsonInput& in, const nlohmann::json& item, const std::string& where,
                            const nlohmann::json* camera, std::size_t min_vertices = 2);

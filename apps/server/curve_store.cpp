@@ -34,6 +34,7 @@ CurveStore::Drawn CurveStore::draw(const CurveSpec& spec, std::uint64_t revision
   options.degree = spec.degree;
   options.projection.method = spec.method;
   options.max_nodes = limits_.max_nodes;
+  options.closed = spec.closed;
 
   // Where each design vertex lands (the handles the designer drags).
   std::vector<Ray> rays;
@@ -53,6 +54,9 @@ CurveStore::Drawn CurveStore::draw(const CurveSpec& spec, std::uint64_t revision
   j["gamma"] = spec.gamma;
   j["degree"] = spec.degree;
   j["method"] = to_string(spec.method);
+  j["closed"] = spec.closed;
+  j["name"] = spec.name.empty() ? spec.id : spec.name;
+  j["hidden"] = spec.hidden;
   j["vertices"] = points_json(spec.vertices);
   j["directions"] = points_json(spec.directions);
   nlohmann::json hj = nlohmann::json::array();
@@ -60,9 +64,10 @@ CurveStore::Drawn CurveStore::draw(const CurveSpec& spec, std::uint64_t revision
     hj.push_back(h.status == ProjectionStatus::miss ? nlohmann::json(nullptr) : app::vec3_json(h.point + origin));
   j["handles"] = std::move(hj);
 
-  if (spec.vertices.size() < 2) {
+  const std::size_t needed = spec.closed ? 3 : 2;
+  if (spec.vertices.size() < needed) {
     j["status"] = "incomplete";
-    j["message"] = "a curve needs at least 2 vertices";
+    j["message"] = spec.closed ? "a closed curve needs at least 3 vertices" : "a curve needs at least 2 vertices";
     j["missed"] = 0;
     j["gaps"] = nlohmann::json::array();
     j["capped"] = false;
@@ -110,6 +115,7 @@ nlohmann::json CurveStore::create(CurveSpec spec) {
     throw HttpError(409, "curve \"" + spec.id + "\" exists", "/id");
   }
   drawn.json["id"] = spec.id;
+  if (spec.name.empty()) drawn.json["name"] = spec.id;
   drawn.curve.id = spec.id;
   Entry& e = curves_[spec.id];
   e.spec = std::move(spec);
@@ -144,6 +150,30 @@ void CurveStore::remove(const std::string& id) {
   if (curves_.erase(id) == 0) throw HttpError(404, "no curve \"" + id + "\"");
 }
 
+nlohmann::json CurveStore::mirror(const std::string& id, const MirrorPlane& plane) {
+  CurveSpec spec;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = curves_.find(id);
+    if (it == curves_.end()) throw HttpError(404, "no curve \"" + id + "\"");
+    spec = it->second.spec;
+  }
+  const Vec3d& n = plane.normal;  // unit
+  for (Vec3d& v : spec.vertices) v -= 2 * (v - plane.point).dot(n) * n;
+  for (Vec3d& d : spec.directions) d -= 2 * d.dot(n) * n;
+  // Characters, not bytes: the name keeps its last whole character within 64 with the suffix.
+  const std::string suffix = " (mirrored)";
+  std::string name = spec.name.empty() ? spec.id : spec.name;
+  while (!valid_curve_name(name + suffix)) {
+    std::size_t cut = name.size() - 1;
+    while (cut > 0 && (static_cast<unsigned char>(name[cut]) & 0xc0) == 0x80) --cut;
+    name.resize(cut);
+  }
+  spec.name = name + suffix;
+  spec.id.clear();
+  return create(std::move(spec));
+}
+
 nlohmann::json CurveStore::get(const std::string& id) const {
   std::lock_guard<std::mutex> lock(mutex_);
   const auto it = curves_.find(id);
@@ -176,7 +206,10 @@ nlohmann::json CurveStore::design() const {
                  {"mode", to_string(s.mode)},
                  {"gamma", s.gamma},
                  {"degree", s.degree},
-                 {"method", to_string(s.method)}});
+                 {"method", to_string(s.method)},
+                 {"closed", s.closed},
+                 {"name", s.name.empty() ? s.id : s.name},
+                 {"hidden", s.hidden}});
   }
   return {{"polylines", std::move(a)}};
 }
@@ -209,6 +242,7 @@ nlohmann::json CurveStore::replace_all(std::vector<CurveSpec> specs) {
              curves_.count(s.id));
     }
     drawn[i].json["id"] = s.id;
+    if (s.name.empty()) drawn[i].json["name"] = s.id;
     drawn[i].curve.id = s.id;
     Entry& e = curves_[s.id];
     e.spec = std::move(s);

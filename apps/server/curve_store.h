@@ -38,10 +38,14 @@ class CurveStore {
   nlohmann::json create(CurveSpec spec);
   nlohmann::json update(const std::string& id, CurveSpec spec);
   void remove(const std::string& id);
+  // A new curve: curve `id`'s vertices and directions reflected across the plane, drawn onto the
+  // cloud again with its mode, gamma, degree, method and closedness, named "NAME (mirrored)".
+  nlohmann::json mirror(const std::string& id, const MirrorPlane& plane);
   nlohmann::json get(const std::string& id) const;
   nlohmann::json list() const;  // {"curves": [...]} in creation order
 
-  // {"polylines": [...]}: a DESIGN.json that `cloudcurves draw` reads, with mode/gamma/degree.
+  // {"polylines": [...]}: a DESIGN.json that `cloudcurves draw` reads, with mode/gamma/degree,
+  // closed, name and hidden.
   nlohmann::json design() const;
   // Replaces every curve at once (all drawn first; nothing changes if one fails).
   nlohmann::json replace_all(std::vector<CurveSpec> specs);

@@ -3,6 +3,7 @@
 #include <cloudcurves/names.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "http_error.h"
@@ -44,7 +45,8 @@ bool valid_curve_id(const std::string& id) {
 CurveSpec parse_curve_spec(const app::JsonInput& in, const nlohmann::json& j, const std::string& where,
                            std::size_t max_vertices, const nlohmann::json* design_camera) {
   if (!j.is_object()) in.fail(where, "expected an object");
-  in.allow_members(j, where, {"id", "vertices", "directions", "direction", "camera", "pixels", "mode", "gamma", "degree", "method"});
+  in.allow_members(j, where, {"id", "vertices", "directions", "direction", "camera", "pixels", "mode", "gamma", "degree",
+                              "method", "closed", "name", "hidden"});
   const bool pixels = j.contains("pixels");
   if (pixels && (j.contains("vertices") || j.contains("directions") || j.contains("direction")))
     in.fail(where + "/pixels", "give pixels (with a camera) or vertices with directions, not both");
@@ -94,7 +96,42 @@ CurveSpec parse_curve_spec(const app::JsonInput& in, const nlohmann::json& j, co
   if (j.contains("gamma")) spec.gamma = in.number(j["gamma"], where + "/gamma", app::Interval{0, 1});
   if (j.contains("degree")) spec.degree = static_cast<int>(in.integer(j["degree"], where + "/degree", 1, 15));
   if (j.contains("method")) spec.method = parse_method(in, j["method"], where + "/method");
+  if (j.contains("closed")) spec.closed = in.boolean(j["closed"], where + "/closed");
+  if (j.contains("hidden")) spec.hidden = in.boolean(j["hidden"], where + "/hidden");
+  if (j.contains("name")) {
+    spec.name = in.string(j["name"], where + "/name");
+    if (!valid_curve_name(spec.name)) in.fail(where + "/name", "expected at most 64 characters, no control characters");
+  }
   return spec;
+}
+
+bool valid_curve_name(const std::string& name) {
+  std::size_t chars = 0;
+  for (std::size_t i = 0; i < name.size(); ++chars) {
+    const unsigned char c = static_cast<unsigned char>(name[i]);
+    if (c < 0x20 || c == 0x7f) return false;
+    // U+0080..U+009F (C1 controls) are C2 80..C2 9F in UTF-8 (the parser has checked the encoding).
+    if (c == 0xc2 && i + 1 < name.size() && static_cast<unsigned char>(name[i + 1]) <= 0x9f) return false;
+    i += c < 0x80 ? 1 : c < 0xe0 ? 2 : c < 0xf0 ? 3 : 4;
+  }
+  return chars <= 64;
+}
+
+MirrorPlane parse_mirror_request(const app::JsonInput& in) {
+  const nlohmann::json& j = in.root();
+  if (!j.is_object()) in.fail("", "expected an object");
+  in.allow_members(j, "", {"plane"});
+  const nlohmann::json& plane = in.member(j, "", "plane");
+  if (!plane.is_object()) in.fail("/plane", "expected an object {\"point\", \"normal\"}");
+  in.allow_members(plane, "/plane", {"point", "normal"});
+  MirrorPlane m;
+  m.point = in.vec3(in.member(plane, "/plane", "point"), "/plane/point");
+  m.normal = in.vec3(in.member(plane, "/plane", "normal"), "/plane/normal");
+  if (!m.point.allFinite()) in.fail("/plane/point", "not finite");
+  const double norm = m.normal.norm();
+  if (!m.normal.allFinite() || !(norm > 0) || !std::isfinite(norm)) in.fail("/plane/normal", "zero or not finite");
+  m.normal /= norm;
+  return m;
 }
 
 std::vector<CurveSpec> parse_design_request(const app::JsonInput& in, std::size_t max_vertices) {

@@ -25,13 +25,26 @@ struct CurveSpec {
   double gamma = DrawOptions{}.gamma;
   int degree = DrawOptions{}.degree;
   ProjectionMethod method = ProjectionOptions{}.method;
+  bool closed = false;              // DrawOptions::closed: the curve returns to its first vertex
+  std::string name;                 // valid_curve_name; empty: the id stands for it
+  bool hidden = false;              // the page neither draws nor picks it; exports keep it
 };
+
+// At most 64 characters (code points), none a control character.
+bool valid_curve_name(const std::string& name);
+
+// A mirror plane (POST /api/curves/{id}/mirror): {"plane": {"point": [x, y, z], "normal": [x, y,
+// z]}}, world coordinates; the normal need not be unit but must be finite and not zero.
+struct MirrorPlane {
+  Vec3d point, normal;  // normal unit
+};
+MirrorPlane parse_mirror_request(const app::JsonInput& in);
 
 // 1 to 64 of A-Z a-z 0-9 _ . - (so an id is safe in a URL path and a file name).
 bool valid_curve_id(const std::string& id);
 
 // A curve at `where`: {"id"?, "vertices"?, "directions" | "direction"?, "mode"?, "gamma"?,
-// "degree"?, "method"?}, or {"camera", "pixels"} in place of vertices and directions. No vertices
+// "degree"?, "method"?, "closed"?, "name"?, "hidden"?}, or {"camera", "pixels"} in place of vertices and directions. No vertices
 // is an empty curve; more than `max_vertices` is refused. `design_camera` (a design's top-level
 // "camera", at /camera) serves pixels without a camera beside them.
 CurveSpec parse_curve_spec(const app::JsonInput& in, const nlohmann::json& j, const std::string& where,

@@ -221,6 +221,7 @@ struct Server::Impl {
             {"origin", app::vec3_json(cloud.origin)},
             {"bbox", {{"min", app::vec3_json(box.min)}, {"max", app::vec3_json(box.max)}}},
             {"spacing", context.spacing()},
+            {"units", options.units},
             {"colours", cloud.has_colours()},
             {"fields", fields},
             {"modes", all_names<DrawMode>()},
@@ -363,6 +364,9 @@ struct Server::Impl {
     s.Delete(id_pattern, guard([this](const httplib::Request& req, httplib::Response& res) {
       curves.remove(req.matches[1]);
       send_json(res, {{"deleted", std::string(req.matches[1])}});
+    }));
+    s.Post(id_pattern + "/mirror", with_json([this](const httplib::Request& req, httplib::Response& res, const app::JsonInput& in) {
+      send_json(res, curves.mirror(req.matches[1], parse_mirror_request(in)), 201);
     }));
 
     s.Get("/api/design", guard([this](const httplib::Request&, httplib::Response& res) {

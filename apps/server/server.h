@@ -37,6 +37,8 @@ struct ServerOptions {
   FeatureBackendFactory features;          // empty: make_feature_backend() of this build
   const AssetTable* assets = nullptr;      // nullptr: embedded_assets()
   bool log_requests = false;               // one line per request on stderr
+  std::string units = "units";             // the cloud's length unit for /api/info: mm, cm, m, in,
+                                           // ft, or "unit"/"units" when unknown (`serve --units`)
 };
 
 class Server {

@@ -293,6 +293,50 @@ std::vector<double> smooth_nodes(std::vector<Node>& nodes, const DrawOptions& op
   return offsets;
 }
 
+// Definition 4 around a closed loop (nodes.back() repeats nodes.front()). The loop's system is
+// cyclic tridiagonal; a fixed node splits it into open runs exactly, so the loop is cut at its
+// first fixed node (a design vertex; node 0 when fix_vertices is off, as an open curve's ends are
+// always fixed) and solved as the open chain from that node round to itself.
+std::vector<double> smooth_nodes_closed(std::vector<Node>& nodes, const DrawOptions& options) {
+  std::vector<double> offsets(nodes.size(), 0.0);
+  const std::size_t m = nodes.size() - 1;  // nodes of the loop
+  if (m < 3) return offsets;
+  std::size_t cut = 0;
+  if (options.fix_vertices)
+    for (std::size_t k = 0; k < m; ++k)
+      if (nodes[k].vertex != npos) {
+        cut = k;
+        break;
+      }
+  std::vector<Ray> rays(m + 1);
+  std::vector<bool> fixed(m + 1, false);
+  for (std::size_t j = 0; j <= m; ++j) {
+    const Node& n = nodes[(cut + j) % m];
+    rays[j] = {n.point, n.direction};
+    fixed[j] = options.fix_vertices && n.vertex != npos;
+  }
+  const SmoothProjection s = smooth_projection(rays, std::vector<double>(m + 1, 0.0), options.gamma, fixed);
+  for (std::size_t j = 0; j < m; ++j) {
+    nodes[(cut + j) % m].point = s.points[j];
+    offsets[(cut + j) % m] = s.t[j];
+  }
+  nodes[m].point = nodes[0].point;
+  offsets[m] = offsets[0];
+  return offsets;
+}
+
+// A closed design continued cyclically by `pad` vertices on each side, its first vertex repeated
+// in the middle: v[n-pad] .. v[n-1], v[0] .. v[n-1], v[0], v[1] .. v[pad] (indices mod n). The
+// interpolant of this sequence is periodic at the loop's seam up to the influence of its far ends,
+// which decays geometrically with pad (by about 4x per span for cubics).
+std::vector<Vec3d> cyclic_padded(const std::vector<Vec3d>& v, std::size_t pad) {
+  const std::size_t n = v.size();
+  std::vector<Vec3d> out;
+  out.reserve(n + 2 * pad + 1);
+  for (std::size_t j = 0; j < n + 2 * pad + 1; ++j) out.push_back(v[(j + n * (pad / n + 1) - pad) % n]);
+  return out;
+}
+
 // Definitions 5 and 6: the design spline's adaptive node set, each node projected.
 // The design vertices moved along their own rays to `standoff` in front of their projections
 // (a vertex that misses gets the ray parameter interpolated from its neighbours that hit). The
@@ -334,12 +378,19 @@ std::vector<Vec3d> vertices_near_cloud(const ProjectionContext& context, const D
 
 std::vector<Node> spline_nodes(const ProjectionContext& context, const DesignPolyline& design,
                                const std::vector<Vec3d>& directions, const DrawOptions& options, DrawnCurve& out) {
-  const std::vector<Vec3d> vertices =
+  const std::vector<Vec3d> open_vertices =
       options.design_near_cloud ? vertices_near_cloud(context, design, directions, options) : design.vertices;
+  // Closed: the loop is the middle of a cyclically padded sequence, parameters params[pad] (vertex
+  // 0) to params[pad + n] (vertex 0 again); the nodes outside are discarded.
+  const std::size_t n = open_vertices.size();
+  const std::size_t pad = options.closed ? static_cast<std::size_t>(2 * options.degree + 2) : 0;
+  const std::vector<Vec3d> vertices = options.closed ? cyclic_padded(open_vertices, pad) : open_vertices;
+  const std::vector<Vec3d> vertex_directions = options.closed ? cyclic_padded(directions, pad) : directions;
   const std::vector<double> params = chord_length_parameters(vertices, kFn);
+  const double u_first = params[pad], u_last = params[pad + (options.closed ? n : n - 1)];
   out.design_spline = interpolate_curve(vertices, params, options.degree);
   const bool single = design.directions.size() == 1;
-  if (!single) out.design_directions = interpolate_directions(directions, params, options.degree);
+  if (!single) out.design_directions = interpolate_directions(vertex_directions, params, options.degree);
 
   DiscretiseOptions d;
   d.tolerance = options.chord_tolerance_spacings * context.spacing();
@@ -349,16 +400,22 @@ std::vector<Node> spline_nodes(const ProjectionContext& context, const DesignPol
   const CurveDiscretisation disc = discretise(out.design_spline, d, params);
   out.capped = out.capped || disc.capped;
 
-  std::vector<Ray> rays(disc.points.size());
-  std::vector<std::size_t> vertex(disc.points.size(), npos);
+  std::vector<Ray> rays;
+  std::vector<std::size_t> vertex;
+  rays.reserve(disc.points.size());
+  vertex.reserve(disc.points.size());
   std::size_t next_vertex = 0;
-  for (std::size_t k = 0; k < rays.size(); ++k) {
+  for (std::size_t k = 0; k < disc.points.size(); ++k) {
     const double u = disc.params[k];
+    if (u < u_first || u > u_last) continue;  // the padding of a closed loop
     // The vertices' parameters are breakpoints of the discretisation: they appear exactly.
+    std::size_t index = npos;
     while (next_vertex < params.size() && params[next_vertex] < u) ++next_vertex;
-    if (next_vertex < params.size() && params[next_vertex] == u) vertex[k] = next_vertex++;
-    const Vec3d n = single ? directions[0] : evaluate_direction(out.design_directions, u);
-    rays[k] = {disc.points[k], n};  // NaN where the interpolated direction vanishes: a miss
+    if (next_vertex < params.size() && params[next_vertex] == u) index = next_vertex++;
+    // Padded indices back to the design's; the closing copy of vertex 0 is no vertex of its own.
+    vertex.push_back(index == npos || index - pad >= n ? npos : index - pad);
+    const Vec3d dir = single ? directions[0] : evaluate_direction(out.design_directions, u);
+    rays.push_back({disc.points[k], dir});  // NaN where the interpolated direction vanishes: a miss
   }
   const std::vector<ProjectionResult> results = project_all(context, rays, options.projection);
   NodeChain chain(out.missed);
@@ -404,6 +461,13 @@ DrawnCurve draw_curve(const ProjectionContext& context, const DesignPolyline& de
     throw Error("draw_curve: the cloud has no point spacing (" + std::to_string(context.cloud().size()) +
                 " points, all at one place): curves need a sampled surface");
 
+  if (options.closed && design.vertices.size() < 3)
+    throw Error(std::string(kFn) + ": a closed design has " + std::to_string(design.vertices.size()) +
+                " vertices, needs at least 3");
+  if (options.closed && design.vertices.back() == design.vertices.front())
+    throw Error(std::string(kFn) + ": design.vertices[" + std::to_string(design.vertices.size() - 1) +
+                "] repeats design.vertices[0] (a closed design closes itself: leave the copy out)");
+
   DrawnCurve out;
   out.mode = options.mode;
   std::vector<Node> nodes;
@@ -411,8 +475,12 @@ DrawnCurve draw_curve(const ProjectionContext& context, const DesignPolyline& de
     case DrawMode::explicit_segments:
     case DrawMode::subdivide:
     case DrawMode::smooth: {
-      const std::vector<Node> anchors =
-          project_vertices(context, design, directions, options.projection, out.missed);
+      std::vector<Node> anchors = project_vertices(context, design, directions, options.projection, out.missed);
+      if (options.closed && anchors.size() >= 2) {  // the closing edge, sampled like the others
+        Node back_to_first = anchors.front();
+        back_to_first.vertex = npos;
+        anchors.push_back(back_to_first);
+      }
       nodes = options.mode == DrawMode::explicit_segments
                   ? explicit_nodes(context, anchors, options, out.missed, out.capped)
                   : subdivided_nodes(context, anchors, options, out.missed, out.capped);
@@ -422,13 +490,25 @@ DrawnCurve draw_curve(const ProjectionContext& context, const DesignPolyline& de
     case DrawMode::smooth_spline: nodes = spline_nodes(context, design, directions, options, out); break;
   }
 
+  out.closed = options.closed;
+  if (options.closed && nodes.size() >= 2) {
+    // Close the loop on its first node exactly: the spline's end node is the same ray as its
+    // first up to rounding; otherwise (modes 2-4 carry the closing edge already) add the copy.
+    Node first = nodes.front();
+    first.vertex = npos;
+    first.gap_before = false;
+    if ((nodes.back().point - first.point).norm() < 1e-6 * context.spacing()) nodes.back() = first;
+    else if (nodes.back().point != first.point) nodes.push_back(first);
+  }
   out.vertex_nodes.assign(design.vertices.size(), npos);
   if (nodes.size() < 2) {
     out.missed += nodes.size();  // a lone node is no curve: it is dropped too
     return failed_curve(std::move(out), design.vertices.size());
   }
   const bool smooth = options.mode == DrawMode::smooth || options.mode == DrawMode::smooth_spline;
-  out.offsets = smooth ? smooth_nodes(nodes, options) : std::vector<double>(nodes.size(), 0.0);
+  out.offsets = !smooth          ? std::vector<double>(nodes.size(), 0.0)
+                : options.closed ? smooth_nodes_closed(nodes, options)
+                                 : smooth_nodes(nodes, options);
 
   out.points.reserve(nodes.size());
   out.directions.reserve(nodes.size());

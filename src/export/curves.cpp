@@ -36,6 +36,14 @@ void check_curves(const std::string& path, const std::vector<ExportedCurve>& cur
 
 nlohmann::json to_json(const Vec3d& p) { return {p.x(), p.y(), p.z()}; }
 
+// A closed curve of at least 3 distinct points: the formats with a closed flag get its points
+// without the repeated first one (a "closed" 2-point curve stays an open segment).
+bool is_loop(const ExportedCurve& c) { return c.closed && c.points.size() >= 4 && c.points.front() == c.points.back(); }
+std::vector<Vec3d> loop_points(const ExportedCurve& c) {
+  if (!is_loop(c)) return c.points;
+  return std::vector<Vec3d>(c.points.begin(), c.points.end() - 1);
+}
+
 void write_json(std::ostream& out, const std::vector<ExportedCurve>& curves, const CurveExportOptions& options) {
   nlohmann::json root = nlohmann::json::object();
   if (!options.json_extra.empty()) root = nlohmann::json::parse(options.json_extra);
@@ -44,6 +52,7 @@ void write_json(std::ostream& out, const std::vector<ExportedCurve>& curves, con
     nlohmann::json j;
     if (!c.id.empty()) j["id"] = c.id;
     if (!c.status.empty()) j["status"] = c.status;
+    j["closed"] = c.closed;
     nlohmann::json pts = nlohmann::json::array();
     for (const auto& p : c.points) pts.push_back(to_json(p));
     j["points"] = std::move(pts);
@@ -124,13 +133,15 @@ void write_svg(std::ostream& out, const std::vector<ExportedCurve>& curves, cons
   }
   static const char* colours[] = {"#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
   for (std::size_t c = 0; c < curves.size(); ++c) {
-    out << "<polyline fill=\"none\" stroke=\"" << colours[c % 6] << "\" stroke-width=\"2\" points=\"";
-    for (const auto& p : curves[c].points) {
+    const char* element = is_loop(curves[c]) ? "polygon" : "polyline";
+    out << "<" << element << " fill=\"none\" stroke=\"" << colours[c % 6] << "\" stroke-width=\"2\" points=\"";
+    for (const auto& p : loop_points(curves[c])) {
       std::snprintf(buf, sizeof buf, "%.2f,%.2f ", v.x(p), v.y(p));
       out << buf;
     }
     out << "\"";
-    if (!curves[c].id.empty()) out << "><title>" << export_detail::xml_escape(curves[c].id) << "</title></polyline>\n";
+    if (!curves[c].id.empty())
+      out << "><title>" << export_detail::xml_escape(curves[c].id) << "</title></" << element << ">\n";
     else out << "/>\n";
   }
   out << "</svg>\n";
@@ -166,8 +177,8 @@ void write_dxf(std::ostream& out, const std::vector<ExportedCurve>& curves) {
     coord(10, 0);
     coord(20, 0);
     coord(30, 0);
-    group(70, "8");  // 3D polyline
-    for (const auto& p : curves[c].points) {
+    group(70, is_loop(curves[c]) ? "9" : "8");  // 3D polyline (+1: closed)
+    for (const auto& p : loop_points(curves[c])) {
       group(0, "VERTEX");
       group(8, layer);
       coord(10, p.x());
@@ -186,7 +197,7 @@ void write_dxf(std::ostream& out, const std::vector<ExportedCurve>& curves) {
 std::vector<Polyline> polylines_of(const std::string& path, const std::vector<ExportedCurve>& curves) {
   if (curves.empty()) throw Error(path + ": no curves to write");
   std::vector<Polyline> lines;
-  for (const auto& c : curves) lines.push_back({c.points});
+  for (const auto& c : curves) lines.push_back({loop_points(c), is_loop(c)});
   return lines;
 }
 
@@ -208,6 +219,7 @@ ExportedCurve exported_curve(const DrawnCurve& drawn, const Vec3d& origin, std::
   ExportedCurve curve;
   curve.id = std::move(id);
   curve.status = to_string(drawn.status);
+  curve.closed = drawn.closed;
   for (const auto& p : drawn.points) curve.points.push_back(p + origin);
   curve.spline = drawn.spline;
   for (auto& p : curve.spline.control) p += origin;

@@ -69,9 +69,14 @@ void write_obj_polylines(std::ostream& out, const std::vector<Polyline>& polylin
   std::size_t next = 1;
   for (const auto& line : polylines) {
     buffer += 'l';
+    const std::size_t first = next;
     for (std::size_t j = 0; j < line.points.size(); ++j) {
       buffer += ' ';
       append_uint(buffer, next++);
+    }
+    if (line.closed) {
+      buffer += ' ';
+      append_uint(buffer, first);
     }
     buffer += '\n';
     io_detail::flush_if_full(out, buffer);
@@ -81,7 +86,7 @@ void write_obj_polylines(std::ostream& out, const std::vector<Polyline>& polylin
 
 void write_ply_polylines(std::ostream& out, const std::vector<Polyline>& polylines, std::size_t vertices) {
   std::size_t edges = 0;
-  for (const auto& line : polylines) edges += line.points.size() - 1;
+  for (const auto& line : polylines) edges += line.points.size() - (line.closed ? 0 : 1);
   std::string buffer =
       "ply\nformat binary_little_endian 1.0\ncomment cloudcurves polylines: " + std::to_string(polylines.size()) +
       " polylines\nelement vertex " + std::to_string(vertices) +
@@ -98,6 +103,10 @@ void write_ply_polylines(std::ostream& out, const std::vector<Polyline>& polylin
       append_le(buffer, static_cast<std::int32_t>(first + j));
       append_le(buffer, static_cast<std::int32_t>(first + j + 1));
       io_detail::flush_if_full(out, buffer);
+    }
+    if (line.closed) {
+      append_le(buffer, static_cast<std::int32_t>(first + line.points.size() - 1));
+      append_le(buffer, first);
     }
     first += static_cast<std::int32_t>(line.points.size());
   }

@@ -81,6 +81,10 @@ struct DrawOptions {
 
   // All modes
   std::size_t max_nodes = 100000;  // cap on the nodes of one curve; reaching it sets `capped`
+  bool closed = false;             // the curve returns to its first vertex (at least 3 vertices,
+                                   // the last unlike the first): polyline modes add the closing
+                                   // edge, the spline modes interpolate periodically (no seam
+                                   // kink) and the smooth projection runs around the loop
 };
 
 enum class CurveStatus {
@@ -112,9 +116,13 @@ struct DrawnCurve {
                                              // nodes that land exactly on the previous node are
                                              // merged into it, and not counted
   bool capped = false;                       // max_depth or max_nodes stopped a refinement
+  bool closed = false;                       // DrawOptions::closed: points end with a copy of
+                                             // points.front(), so the last segment closes the loop
   // Spline modes only (empty otherwise):
   BSplineCurve design_spline;      // the interpolant of the design vertices (moved near the
-                                   // cloud with design_near_cloud), not on the cloud
+                                   // cloud with design_near_cloud), not on the cloud; closed:
+                                   // of the vertices continued cyclically on both sides, so its
+                                   // parameter range is wider than the loop's
   BSplineCurve design_directions;  // the interpolant of the unit directions (evaluate_direction);
                                    // empty when the design has a single direction
   BSplineCurve spline;             // the interpolant (degree `degree`, chord-length parameters)
@@ -128,7 +136,8 @@ struct DrawnCurve {
 // vertex_nodes); a curve with fewer than 2 nodes left is `failed`, not an exception. Throws Error
 // naming the argument (and index) for fewer than 2 vertices, a non-finite or repeated consecutive
 // vertex, a zero or non-finite direction, a direction count other than 1 or vertices.size(),
-// consecutive directions more than 170 degrees apart (their interpolation would vanish), gamma
+// consecutive directions more than 170 degrees apart (their interpolation would vanish), a closed
+// design with fewer than 3 vertices or its last vertex equal to its first, gamma
 // outside [0, 1] and other bad options, and for bad projection options.
 DrawnCurve draw_curve(const ProjectionContext& context, const DesignPolyline& design, const DrawOptions& options = {});
 

@@ -18,6 +18,9 @@ struct ExportedCurve {
   std::vector<Vec3d> points;      // world coordinates, at least 2
   BSplineCurve spline;            // world coordinates; empty for plain polylines
   std::string status;             // e.g. "complete", "partial"; JSON only
+  bool closed = false;            // a loop whose points end with a copy of the first: OBJ's `l`
+                                  // returns to the first index, PLY has the closing edge, DXF
+                                  // sets the closed flag, SVG draws a polygon, JSON "closed": true
 };
 
 struct CurveExportOptions {

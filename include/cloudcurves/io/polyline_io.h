@@ -11,6 +11,9 @@ namespace cloudcurves {
 
 struct Polyline {
   std::vector<Eigen::Vector3d> points;
+  bool closed = false;  // a loop: OBJ's `l` ends on its first index again, PLY has the closing
+                        // edge (points do not repeat the first point); read back as open with
+                        // the first point repeated last
 };
 
 // Extension .obj or .ply; throws Error for others, for a polyline with fewer than 2 points,

@@ -4,6 +4,12 @@
 import { api, ApiError, binary, LatestWins, request } from './api.js';
 import { Viewer, CURVE_COLOURS } from './viewer.js';
 import { initFeatures } from './features.js';
+import { History, sameCurve, snapshotCurve } from './history.js';
+import { installShortcuts } from './shortcuts.js';
+import { cloudUnits, displayUnit, formatLength, initUnits, setDisplayUnit, UNIT_CHOICES } from './units.js';
+import { cameraRayThrough, findSnap, showSnapCue } from './snap.js';
+import { insertionIndex } from './insert.js';
+import { axisPlane, parseVector } from './mirror.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -19,6 +25,9 @@ const state = {
 };
 let viewer = null;
 let clickChain = Promise.resolve();
+let restoreChain = Promise.resolve();  // undo/redo requests that must follow the curves' own
+const history = new History();
+const retired = new Map();  // id -> curve object deleted from the list, revived by undo/redo
 let statusTimer = 0;
 
 function status(text, error = false, ms = 4000) {
@@ -45,7 +54,8 @@ function activeCurve() {
 }
 
 function bodyOf(c) {
-  return { id: c.id, vertices: c.vertices, directions: c.directions, mode: c.mode, gamma: c.gamma, degree: c.degree };
+  return { id: c.id, vertices: c.vertices, directions: c.directions, mode: c.mode, gamma: c.gamma, degree: c.degree,
+    closed: Boolean(c.closed), name: c.name || c.id, hidden: Boolean(c.hidden) };
 }
 
 // The smallest free "curveN" of this page; another tab may hold it too, and then the server
@@ -65,6 +75,9 @@ function makeCurve(fields) {
     mode: fields.mode || $('mode').value,
     gamma: fields.gamma ?? Number($('gamma').value),
     degree: fields.degree ?? Number($('degree').value),
+    closed: Boolean(fields.closed),
+    name: fields.name || fields.id,
+    hidden: Boolean(fields.hidden),
     points: fields.points || [],
     status: fields.status || 'incomplete',
     message: fields.message || '',
@@ -143,6 +156,11 @@ function persist() {
 }
 
 function redrawCurve(c) {
+  if (c.hidden) {  // not drawn, not picked (exports keep it)
+    viewer.removeCurve(c.id);
+    if (c.id === state.activeId) renderCurveStats(c);
+    return;
+  }
   viewer.setCurve(c, c.id === state.activeId, c.id === state.activeId ? state.selectedVertex : -1);
   if (c.id === state.activeId) renderCurveStats(c);
 }
@@ -153,7 +171,9 @@ function redrawAll() {
 
 function renderCurveStats(c) {
   const parts = [`${c.vertices.length} vertices`];
-  if (c.points.length) parts.push(`${c.points.length} points`, `length ${c.length.toPrecision(4)}`);
+  if (c.points.length) parts.push(`${c.points.length} points`, `length ${formatLength(c.length)}`);
+  if (c.closed) parts.push('closed');
+  if (c.hidden) parts.push('hidden');
   if (c.status !== 'complete') parts.push(c.status);
   $('curve-stats').textContent = parts.join(' · ');
   $('curve-stats').title = c.message || '';
@@ -169,12 +189,25 @@ function renderList() {
     const sw = document.createElement('span');
     sw.className = 'swatch';
     sw.style.background = c.colour;
+    li.classList.toggle('hidden-curve', Boolean(c.hidden));
+    const eye = document.createElement('button');
+    eye.className = 'eye';
+    eye.textContent = c.hidden ? '◌' : '👁';
+    eye.title = c.hidden ? 'Show this curve (H)' : 'Hide this curve (H): not drawn, not picked, still exported';
+    eye.dataset.action = 'toggle-hidden';
+    eye.addEventListener('click', (e) => {
+      e.stopPropagation();
+      toggleHidden(c);
+    });
     const name = document.createElement('span');
-    name.textContent = c.id;
+    name.className = 'name';
+    name.textContent = c.name || c.id;
+    name.title = `${c.name || c.id} (id ${c.id}); double-click or F2 to rename`;
+    name.addEventListener('dblclick', () => startRename(c));
     const meta = document.createElement('span');
     meta.className = 'meta';
-    meta.textContent = `${c.vertices.length} v · ${c.status}`;
-    li.append(sw, name, meta);
+    meta.textContent = `${c.vertices.length} v · ${c.points.length >= 2 ? formatLength(c.length) : c.status}`;
+    li.append(eye, sw, name, meta);
     li.addEventListener('click', () => activate(c.id));
     ul.append(li);
   }
@@ -190,6 +223,7 @@ function syncControls(c) {
   $('gamma').value = c.gamma;
   $('gamma-value').textContent = Number(c.gamma).toFixed(2);
   $('degree').value = String(c.degree);
+  $('closed').checked = Boolean(c.closed);
 }
 
 function activate(id) {
@@ -214,6 +248,7 @@ function newCurve() {
 }
 
 function deleteCurve(c) {
+  retired.set(c.id, c);
   c.removed = true;
   c.sync.push({ kind: 'delete' });
   state.curves = state.curves.filter((x) => x !== c);
@@ -227,6 +262,9 @@ function deleteCurve(c) {
 
 // Replaces the page's curves by the server's (after a load or on start).
 function adopt(list) {
+  history.clear();
+  retired.clear();
+  updateUndoButtons();
   for (const c of state.curves) viewer.removeCurve(c.id);
   state.curves = list.map((r) => makeCurve({ ...r, created: true }));
   state.activeId = state.curves.length ? state.curves[state.curves.length - 1].id : null;
@@ -239,6 +277,196 @@ function adopt(list) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Undo/redo (history.js) and the curve edits beyond vertices: closed, rename, hide, mirror
+
+// One edit as one history step: fn() changes the curves (and queues their requests).
+function edit(label, fn) {
+  const result = history.record(label, state.curves, fn);
+  updateUndoButtons();
+  return result;
+}
+
+function updateUndoButtons() {
+  $('undo').disabled = !history.canUndo && !history.open;
+  $('redo').disabled = !history.canRedo;
+}
+
+function assignSnapshot(c, s) {
+  c.vertices = s.vertices.map((v) => v.slice());
+  c.directions = s.directions.map((v) => v.slice());
+  c.hits = s.hits.map((h) => (h ? h.slice() : null));
+  for (const k of ['mode', 'gamma', 'degree', 'closed', 'name', 'hidden']) c[k] = s[k];
+}
+
+// Makes the page's curves, and through their requests the server's, equal to a snapshot list:
+// deleted curves are deleted, revived ones put back (their own request queue, so a delete still
+// under way cannot overtake them), changed ones sent. The server lists curves in creation order;
+// when putting one back would leave the server's order unlike the snapshot's, the whole design is
+// sent once the requests have landed (PUT /api/design), so GET /api/curves equals the state then.
+function restore(target) {
+  const current = new Map(state.curves.map((c) => [c.id, c]));
+  const wanted = new Set(target.map((s) => s.id));
+  const kept = state.curves.filter((c) => wanted.has(c.id)).map((c) => c.id);
+  for (const c of state.curves) if (!wanted.has(c.id)) deleteCurve(c);
+  const list = [], revived = [];
+  for (const s of target) {
+    let c = current.get(s.id);
+    if (!c) {
+      c = retired.get(s.id) || makeCurve({ id: s.id });
+      retired.delete(s.id);
+      c.removed = false;
+      assignSnapshot(c, s);
+      revived.push(c);
+    } else if (!sameCurve(snapshotCurve(c), s)) {
+      assignSnapshot(c, s);
+      c.sync.push({ body: bodyOf(c) });
+    }
+    list.push(c);
+  }
+  state.curves = list;
+  for (const c of revived) c.sync.push({ body: bodyOf(c) });
+  const serverOrder = [...kept, ...revived.map((c) => c.id)];
+  if (serverOrder.join('\n') !== target.map((s) => s.id).join('\n')) {
+    restoreChain = restoreChain.then(async () => {
+      await Promise.all(state.curves.map((c) => c.sync.idle()));
+      try {
+        const r = await api('PUT', '/api/design', { polylines: state.curves.map(bodyOf) });
+        for (const rc of r.curves) {
+          const c = state.curves.find((x) => x.id === rc.id);
+          if (c) {
+            c.created = true;
+            applyResult(c, rc);
+          }
+        }
+      } catch (e) {
+        reportError(e, 'undo');
+      }
+    });
+  }
+  if (!state.curves.some((c) => c.id === state.activeId))
+    state.activeId = state.curves.length ? state.curves[state.curves.length - 1].id : null;
+  state.selectedVertex = -1;
+  const a = activeCurve();
+  if (a) syncControls(a);
+  redrawAll();
+  renderList();
+  persist();
+}
+
+function undo() {
+  history.commit(state.curves);  // a drag or slider drag still open ends here
+  const step = history.undo();
+  if (step) {
+    restore(step.curves);
+    status(`undid: ${step.label}`, false, 2000);
+  }
+  updateUndoButtons();
+}
+
+function redo() {
+  history.commit(state.curves);
+  const step = history.redo();
+  if (step) {
+    restore(step.curves);
+    status(`redid: ${step.label}`, false, 2000);
+  }
+  updateUndoButtons();
+}
+
+function toggleHidden(c = activeCurve()) {
+  if (!c) return;
+  edit(c.hidden ? 'show curve' : 'hide curve', () => {
+    c.hidden = !c.hidden;
+    pushSync(c);
+  });
+  redrawCurve(c);
+  renderList();
+}
+
+function setClosed(c, closed) {
+  if (!c || Boolean(c.closed) === closed) return;
+  edit(closed ? 'close curve' : 'open curve', () => {
+    c.closed = closed;
+    pushSync(c);
+  });
+  syncControls(c);
+  renderList();
+}
+
+// At most 64 characters, no control characters (the server's rule); empty: the id.
+function cleanName(text, c) {
+  const name = Array.from(String(text).replace(/[\u0000-\u001f\u007f-\u009f]/g, '').trim()).slice(0, 64).join('');
+  return name || c.id;
+}
+
+// The list entry's name becomes a text field: Enter (or leaving it) renames, Esc keeps the name.
+function startRename(c = activeCurve()) {
+  if (!c) return;
+  if (state.activeId !== c.id) activate(c.id);
+  const li = $('curve-list').querySelector(`li[data-id="${CSS.escape(c.id)}"]`);
+  const span = li && li.querySelector('.name');
+  if (!span) return;
+  const input = document.createElement('input');
+  input.type = 'text';
+  input.className = 'rename';
+  input.value = c.name || c.id;
+  input.maxLength = 64;
+  let done = false;
+  const finish = (keep) => {
+    if (done) return;
+    done = true;
+    const name = cleanName(input.value, c);
+    if (keep && name !== c.name) {
+      edit('rename curve', () => {
+        c.name = name;
+        pushSync(c);
+      });
+    }
+    renderList();
+  };
+  input.addEventListener('keydown', (e) => {
+    if (e.key === 'Enter') finish(true);
+    else if (e.key === 'Escape') finish(false);
+    e.stopPropagation();
+  });
+  input.addEventListener('blur', () => finish(true));
+  input.addEventListener('click', (e) => e.stopPropagation());
+  span.replaceWith(input);
+  input.focus();
+  input.select();
+}
+
+function mirrorPlane() {
+  const which = $('mirror-plane').value;
+  if (which !== 'typed') return axisPlane(state.info, which);
+  const point = parseVector($('mirror-point').value), normal = parseVector($('mirror-normal').value);
+  if (!point || !normal) return null;
+  return { point, normal };
+}
+
+// POST /api/curves/{id}/mirror: the server reflects and draws the copy; it becomes a curve of
+// the page like any other (one history step).
+async function mirrorActive() {
+  const c = activeCurve();
+  if (!c) return status('select a curve to mirror', true);
+  const plane = mirrorPlane();
+  if (!plane) return status('mirror: type the plane as a point "x, y, z" and a normal "x, y, z"', true);
+  try {
+    await c.sync.idle();
+    const r = await api('POST', `/api/curves/${encodeURIComponent(c.id)}/mirror`, { plane });
+    edit('mirror curve', () => {
+      const m = makeCurve({ ...r, created: true });
+      state.curves.push(m);
+      activate(m.id);
+    });
+    persist();
+    status(`mirrored ${c.name} as ${r.name}`);
+  } catch (e) {
+    reportError(e, 'mirror');
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
 // Clicks, drags and keys on the view
 
 // Projects the pixel through `camera` (captured when the pointer event happened).
@@ -247,38 +475,61 @@ async function projectPixel(camera, x, y) {
   return { hit: r.points[0].p, ray: r.rays[0], status: r.points[0].status };
 }
 
-async function addVertex(camera, x, y) {
+// Where a click puts a vertex: on the snap target (snap.js) when there is one, else where the
+// camera ray through the pixel meets the cloud; null when it misses.
+async function vertexAt(camera, x, y, snap) {
+  if (snap) return { hit: snap.point, ray: snap.ray || cameraRayThrough(viewer, snap.point) };
+  const res = await projectPixel(camera, x, y);
+  return res.hit ? res : null;
+}
+
+// Appends a vertex to the selected curve, or inserts it at index `at` (>= 0).
+async function addVertex(camera, x, y, { snap = null, at = -1 } = {}) {
   let res;
   try {
-    res = await projectPixel(camera, x, y);
+    res = await vertexAt(camera, x, y, snap);
   } catch (e) {
     reportError(e, 'click');
     return;
   }
-  if (!res.hit) {
+  if (!res) {
     status('that click missed the cloud', false, 2000);
     return;
   }
-  const c = activeCurve() || newCurve();
-  c.vertices.push(res.ray.p);
-  c.directions.push(res.ray.n);
-  c.hits.push(res.hit);
-  state.selectedVertex = c.vertices.length - 1;
-  redrawCurve(c);
-  renderList();
-  pushSync(c);
+  const active = activeCurve();
+  if (active && active.hidden) {
+    status('the selected curve is hidden: show it (the eye in the list, H) or start a new one (N)', true);
+    return;
+  }
+  edit(at >= 0 ? 'insert vertex' : 'add vertex', () => {
+    const c = activeCurve() || newCurve();
+    const i = at >= 0 && at <= c.vertices.length ? at : c.vertices.length;
+    c.vertices.splice(i, 0, res.ray.p);
+    c.directions.splice(i, 0, res.ray.n);
+    c.hits.splice(i, 0, res.hit);
+    state.selectedVertex = i;
+    redrawCurve(c);
+    renderList();
+    pushSync(c);
+  });
+}
+
+// Snap targets for a new vertex of the selected curve: the other curves' ends, feature lines.
+function snapForAdd(e) {
+  if (e.altKey) return null;
+  return findSnap(viewer, state.curves.filter((c) => c.id !== state.activeId), e.offsetX, e.offsetY);
 }
 
 let drag = null;  // {curve, index, start: [x, y], moved}
-const dragQueue = new LatestWins(async ({ curve, index, camera, x, y }) => {
+const dragQueue = new LatestWins(async ({ curve, index, camera, x, y, snap }) => {
   let res;
   try {
-    res = await projectPixel(camera, x, y);
+    res = await vertexAt(camera, x, y, snap);
   } catch (e) {
     reportError(e, 'drag');
     return;
   }
-  if (!res.hit || curve.removed || index >= curve.vertices.length) return;
+  if (!res || curve.removed || index >= curve.vertices.length) return;
   curve.vertices[index] = res.ray.p;
   curve.directions[index] = res.ray.n;
   curve.hits[index] = res.hit;
@@ -291,8 +542,9 @@ function installPointer(canvas) {
   canvas.addEventListener('pointerdown', (e) => {
     if (e.button !== 0) return;
     const c = activeCurve();
-    const index = c ? viewer.pickHandle(c.hits, e.offsetX, e.offsetY) : -1;
+    const index = c && !c.hidden ? viewer.pickHandle(c.hits, e.offsetX, e.offsetY) : -1;
     if (index >= 0) {
+      history.begin('move vertex', state.curves);  // the whole drag is one step
       drag = { curve: c, index, start: [e.offsetX, e.offsetY], moved: false };
       viewer.controls.enabled = false;
       canvas.setPointerCapture(e.pointerId);
@@ -305,14 +557,25 @@ function installPointer(canvas) {
     down = { x: e.offsetX, y: e.offsetY, t: performance.now() };
   });
   canvas.addEventListener('pointermove', (e) => {
-    if (!drag) return;
+    if (!drag) {
+      if (e.buttons === 0) showSnapCue(viewer, snapForAdd(e)?.point || null);  // where a click would snap
+      return;
+    }
     if (Math.hypot(e.offsetX - drag.start[0], e.offsetY - drag.start[1]) > 3) drag.moved = true;
-    if (drag.moved)
-      dragQueue.push({ curve: drag.curve, index: drag.index, camera: viewer.cameraJson(), x: e.offsetX, y: e.offsetY });
+    if (!drag.moved) return;
+    const dragged = drag.curve;
+    const snap = e.altKey ? null : findSnap(viewer, state.curves, e.offsetX, e.offsetY, (c) => c === dragged);
+    showSnapCue(viewer, snap ? snap.point : null);
+    dragQueue.push({ curve: drag.curve, index: drag.index, camera: viewer.cameraJson(), x: e.offsetX, y: e.offsetY, snap });
   });
   const end = (e) => {
     if (drag) {
       drag = null;
+      showSnapCue(viewer, null);
+      dragQueue.idle().then(() => {
+        history.commit(state.curves);
+        updateUndoButtons();
+      });
       viewer.controls.enabled = true;
       if (canvas.hasPointerCapture(e.pointerId)) canvas.releasePointerCapture(e.pointerId);
       return;
@@ -323,7 +586,10 @@ function installPointer(canvas) {
     down = null;
     if (moved <= 4 && quick) {
       const camera = viewer.cameraJson(), x = e.offsetX, y = e.offsetY;
-      clickChain = clickChain.then(() => addVertex(camera, x, y));
+      const snap = snapForAdd(e);
+      const c = activeCurve();
+      const at = e.shiftKey && c && !c.hidden ? insertionIndex(c, (p) => viewer.screenOf(p), x, y) : -1;
+      clickChain = clickChain.then(() => addVertex(camera, x, y, { snap, at }));
     }
   };
   canvas.addEventListener('pointerup', end);
@@ -336,29 +602,38 @@ function installPointer(canvas) {
 function deleteSelectedVertex() {
   const c = activeCurve();
   if (!c || state.selectedVertex < 0 || state.selectedVertex >= c.vertices.length) return;
-  for (const a of [c.vertices, c.directions, c.hits]) a.splice(state.selectedVertex, 1);
-  state.selectedVertex = Math.min(state.selectedVertex, c.vertices.length - 1);
-  redrawCurve(c);
-  renderList();
-  pushSync(c);
+  edit('delete vertex', () => {
+    for (const a of [c.vertices, c.directions, c.hits]) a.splice(state.selectedVertex, 1);
+    state.selectedVertex = Math.min(state.selectedVertex, c.vertices.length - 1);
+    redrawCurve(c);
+    renderList();
+    pushSync(c);
+  });
 }
 
+function deleteActiveCurve() {
+  const c = activeCurve();
+  if (c) edit('delete curve', () => deleteCurve(c));
+}
+
+// shortcuts.js reads the keys wherever the focus is (except text fields).
 function installKeys() {
-  window.addEventListener('keydown', (e) => {
-    if (e.target instanceof HTMLInputElement || e.target instanceof HTMLSelectElement) return;
-    if (e.key === 'Delete' || e.key === 'Backspace') {
-      deleteSelectedVertex();
-      e.preventDefault();
-    } else if (e.key === 'n' || e.key === 'N') {
-      newCurve();
-    } else if (e.key === 'f' || e.key === 'F') {
-      viewer.fit();
-    } else if (e.key === 'Escape') {
+  installShortcuts({
+    undo,
+    redo,
+    deleteVertex: deleteSelectedVertex,
+    deleteCurve: deleteActiveCurve,
+    newCurve: () => edit('new curve', () => newCurve()),
+    toggleClosed: () => setClosed(activeCurve(), !(activeCurve() && activeCurve().closed)),
+    toggleHidden: () => toggleHidden(),
+    rename: () => startRename(),
+    fit: () => viewer.fit(),
+    escape: () => {
       state.selectedVertex = -1;
       const c = activeCurve();
       if (c) redrawCurve(c);
       renderList();
-    }
+    },
   });
 }
 
@@ -366,31 +641,48 @@ function installKeys() {
 // Panel controls
 
 function installControls() {
-  $('new-curve').addEventListener('click', () => newCurve());
-  $('delete-curve').addEventListener('click', () => {
-    const c = activeCurve();
-    if (c) deleteCurve(c);
-  });
+  $('new-curve').addEventListener('click', () => edit('new curve', () => newCurve()));
+  $('delete-curve').addEventListener('click', deleteActiveCurve);
   $('delete-vertex').addEventListener('click', deleteSelectedVertex);
+  $('undo').addEventListener('click', undo);
+  $('redo').addEventListener('click', redo);
   $('mode').addEventListener('change', () => {
     const c = activeCurve();
     if (!c) return;
-    c.mode = $('mode').value;
-    pushSync(c);
+    edit('mode', () => {
+      c.mode = $('mode').value;
+      pushSync(c);
+    });
   });
+  // One slider drag is one step: begun by its first input event, ended by its change event.
   $('gamma').addEventListener('input', () => {
     const g = Number($('gamma').value);
     $('gamma-value').textContent = g.toFixed(2);
     const c = activeCurve();
     if (!c) return;
+    history.begin('gamma', state.curves);
     c.gamma = g;
     pushSync(c);
+    updateUndoButtons();
+  });
+  $('gamma').addEventListener('change', () => {
+    history.commit(state.curves);
+    updateUndoButtons();
   });
   $('degree').addEventListener('change', () => {
     const c = activeCurve();
     if (!c) return;
-    c.degree = Number($('degree').value);
-    pushSync(c);
+    edit('degree', () => {
+      c.degree = Number($('degree').value);
+      pushSync(c);
+    });
+  });
+  $('closed').addEventListener('change', () => setClosed(activeCurve(), $('closed').checked));
+  $('mirror').addEventListener('click', mirrorActive);
+  $('mirror-plane').addEventListener('change', () => ($('mirror-typed').hidden = $('mirror-plane').value !== 'typed'));
+  $('units').addEventListener('change', () => {
+    setDisplayUnit($('units').value);
+    renderList();
   });
   $('point-size').addEventListener('input', () => viewer.setPointSize(Number($('point-size').value)));
   $('fit-view').addEventListener('click', () => viewer.fit());
@@ -517,11 +809,22 @@ function fillDrawMenus(info) {
   $('degree').value = String(info.defaults.degree);
 }
 
+// The cloud's unit (serve --units) first, then the others; the pick is kept per cloud.
+function fillUnits(info) {
+  const shown = initUnits(info);
+  const sel = $('units');
+  const own = cloudUnits();
+  sel.add(new Option(own === 'units' ? 'units (unknown)' : `${own} (the cloud's)`, own));
+  for (const u of UNIT_CHOICES) if (u !== own) sel.add(new Option(u, u));
+  sel.value = shown;
+}
+
 async function main() {
   viewer = new Viewer($('canvas'));
   const info = await api('GET', '/api/info');
   state.info = info;
   fillDrawMenus(info);
+  fillUnits(info);
   $('cloud-info').textContent = `${info.name} · ${info.points.toLocaleString()} points · spacing ${info.spacing.toPrecision(3)}`;
   document.title = `cloudcurves · ${info.name}`;
   status('loading points…', false, 0);
@@ -544,6 +847,7 @@ async function main() {
   installControls();
   await restoreCurves();
   renderList();
+  updateUndoButtons();
   await initFeatures({ viewer, status, reportError, onLines: featuresUpdated });
 
   window.cloudcurves.ready = true;
@@ -558,11 +862,16 @@ window.cloudcurves = {
     return viewer;
   },
   activeCurve,
+  history,
+  displayUnit,
   screenOf: (p) => viewer.screenOf(p),
   idle: async () => {
     await clickChain;
     await dragQueue.idle();
     await Promise.all(state.curves.map((c) => c.sync.idle()));
+    await restoreChain;
+    await Promise.all(state.curves.map((c) => c.sync.idle()));
+    await Promise.all([...retired.values()].map((c) => c.sync.idle()));
   },
 };
 

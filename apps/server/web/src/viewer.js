@@ -309,6 +309,7 @@ export class Viewer {
 
   // lines: [{kind: 'ridge'|'valley', points: [[x, y, z] world]}] or null.
   setFeatureLines(lines) {
+    this.featureLines = lines || [];  // snap.js snaps vertices to their points
     if (this.featureObject) {
       for (const o of this.featureObject) {
         this.scene.remove(o);
