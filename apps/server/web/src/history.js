@@ -36,7 +36,9 @@ function sameList(a, b) {
 }
 
 export class History {
-  constructor({ limit = 500 } = {}) {
+  // curves(): the page's curve list now (a function: the list is replaced, not only changed).
+  constructor(curves, { limit = 500 } = {}) {
+    this.curves = curves;
     this.limit = limit;
     this.undoStack = [];  // [{label, before, after}]
     this.redoStack = [];
@@ -45,16 +47,16 @@ export class History {
 
   // Starts a step that ends with commit(): the list as it is now is its "before". A step already
   // open is kept (one drag is one step however many events it sends).
-  begin(label, curves) {
-    if (!this.open) this.open = { label, before: snapshot(curves) };
+  begin(label) {
+    if (!this.open) this.open = { label, before: snapshot(this.curves()) };
   }
 
   // Ends the open step with the list as it is now; a step that changed nothing is dropped.
-  commit(curves) {
+  commit() {
     const step = this.open;
     this.open = null;
     if (!step) return false;
-    step.after = snapshot(curves);
+    step.after = snapshot(this.curves());
     if (sameList(step.before, step.after)) return false;
     this.undoStack.push(step);
     if (this.undoStack.length > this.limit) this.undoStack.shift();
@@ -63,11 +65,11 @@ export class History {
   }
 
   // One edit done at once: fn() changes the curves between the two snapshots.
-  record(label, curves, fn) {
-    this.commit(curves);  // a step left open ends here
-    this.begin(label, curves);
+  record(label, fn) {
+    this.commit();  // a step left open ends here
+    this.begin(label);
     const result = fn();
-    this.commit(curves);
+    this.commit();
     return result;
   }
 

@@ -26,7 +26,7 @@ const state = {
 let viewer = null;
 let clickChain = Promise.resolve();
 let restoreChain = Promise.resolve();  // undo/redo requests that must follow the curves' own
-const history = new History();
+const history = new History(() => state.curves);
 const retired = new Map();  // id -> curve object deleted from the list, revived by undo/redo
 let statusTimer = 0;
 
@@ -281,7 +281,7 @@ function adopt(list) {
 
 // One edit as one history step: fn() changes the curves (and queues their requests).
 function edit(label, fn) {
-  const result = history.record(label, state.curves, fn);
+  const result = history.record(label, fn);
   updateUndoButtons();
   return result;
 }
@@ -354,7 +354,7 @@ function restore(target) {
 }
 
 function undo() {
-  history.commit(state.curves);  // a drag or slider drag still open ends here
+  history.commit();  // a drag or slider drag still open ends here
   const step = history.undo();
   if (step) {
     restore(step.curves);
@@ -364,7 +364,7 @@ function undo() {
 }
 
 function redo() {
-  history.commit(state.curves);
+  history.commit();
   const step = history.redo();
   if (step) {
     restore(step.curves);
@@ -544,7 +544,7 @@ function installPointer(canvas) {
     const c = activeCurve();
     const index = c && !c.hidden ? viewer.pickHandle(c.hits, e.offsetX, e.offsetY) : -1;
     if (index >= 0) {
-      history.begin('move vertex', state.curves);  // the whole drag is one step
+      history.begin('move vertex');  // the whole drag is one step
       drag = { curve: c, index, start: [e.offsetX, e.offsetY], moved: false };
       viewer.controls.enabled = false;
       canvas.setPointerCapture(e.pointerId);
@@ -573,7 +573,7 @@ function installPointer(canvas) {
       drag = null;
       showSnapCue(viewer, null);
       dragQueue.idle().then(() => {
-        history.commit(state.curves);
+        history.commit();
         updateUndoButtons();
       });
       viewer.controls.enabled = true;
@@ -660,13 +660,13 @@ function installControls() {
     $('gamma-value').textContent = g.toFixed(2);
     const c = activeCurve();
     if (!c) return;
-    history.begin('gamma', state.curves);
+    history.begin('gamma');
     c.gamma = g;
     pushSync(c);
     updateUndoButtons();
   });
   $('gamma').addEventListener('change', () => {
-    history.commit(state.curves);
+    history.commit();
     updateUndoButtons();
   });
   $('degree').addEventListener('change', () => {
@@ -678,7 +678,8 @@ function installControls() {
     });
   });
   $('closed').addEventListener('change', () => setClosed(activeCurve(), $('closed').checked));
-  $('mirror').addEventListener('click', mirrorActive);
+  // In the click chain, so that the copy joins the list in order (and idle() waits for it).
+  $('mirror').addEventListener('click', () => (clickChain = clickChain.then(mirrorActive)));
   $('mirror-plane').addEventListener('change', () => ($('mirror-typed').hidden = $('mirror-plane').value !== 'typed'));
   $('units').addEventListener('change', () => {
     setDisplayUnit($('units').value);

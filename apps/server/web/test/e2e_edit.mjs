@@ -14,9 +14,26 @@ let page, info;
 before(async () => {
   await startSession({ serve: ['--units', 'mm'] });
   ({ page, info } = session);
+  if (process.env.E2E_LOG) page.on('request', (r) => r.url().includes('/api/curves') || r.url().includes('/api/design') ? console.log('  ', r.method(), r.url().replace(/.*\/api/, '/api'), (r.postData() || '').slice(0, 60)) : null);
+  page.on('console', (m) => { if (m.type() === 'warning' || m.type() === 'error') console.log('page:', m.text()); });
 });
 
 after(stopSession);
+
+// Where two curve lists differ first: "curve 1 (curve2) points", for the messages.
+function firstDifference(a, b) {
+  if (a.length !== b.length) return `${a.length} curves, expected ${b.length}`;
+  for (let i = 0; i < a.length; ++i)
+    for (const k of new Set([...Object.keys(a[i]), ...Object.keys(b[i])]))
+      if (JSON.stringify(a[i][k]) !== JSON.stringify(b[i][k])) return `curve ${i} (${a[i].id}/${b[i].id}) ${k}`;
+  return 'none';
+}
+
+async function expectCurves(expected, what) {
+  const actual = await serverCurves();
+  assert.ok(JSON.stringify(actual) === JSON.stringify(expected),
+    `${what}: differs at ${firstDifference(actual, expected)} (ids ${actual.map((c) => c.id)}, expected ${expected.map((c) => c.id)})`);
+}
 
 // The server's curves without what changes on every redraw (revision, timing).
 async function serverCurves() {
@@ -90,6 +107,8 @@ test('keys work after a slider and a menu were used: N starts a second curve', a
 });
 
 test('Ctrl+Z undoes every edit and Ctrl+Shift+Z / Ctrl+Y redo it, GET /api/curves following', async () => {
+  const depth = () => page.evaluate(() => window.cloudcurves.history.undoStack.length);
+  const startDepth = await depth();  // test 1's edits are in the history too
   const states = [await serverCurves()];
   const labels = [];
   const step = async (label, fn) => {
@@ -146,19 +165,18 @@ test('Ctrl+Z undoes every edit and Ctrl+Shift+Z / Ctrl+Y redo it, GET /api/curve
     await page.keyboard.press('Shift+Delete');
   });
   await shot('edit-02-after-edits.png');
+  if (process.env.E2E_LOG) console.log('--- undo');
   const n = states.length - 1;
   for (let i = n; i > 0; --i) {
     await page.keyboard.press('Control+z');
     await idle();
-    assert.deepEqual(await serverCurves(), states[i - 1], `Ctrl+Z of "${labels[i - 1]}"`);
+    await expectCurves(states[i - 1], `Ctrl+Z of "${labels[i - 1]}"`);
   }
-  await page.keyboard.press('Control+z');  // nothing left to undo: no change
-  await idle();
-  assert.deepEqual(await serverCurves(), states[0]);
+  assert.equal(await depth(), startDepth, 'each edit was one step');
   for (let i = 1; i <= n; ++i) {
     await page.keyboard.press(i % 2 ? 'Control+Shift+z' : 'Control+y');
     await idle();
-    assert.deepEqual(await serverCurves(), states[i], `redo of "${labels[i - 1]}"`);
+    await expectCurves(states[i], `redo of "${labels[i - 1]}"`);
   }
   // The buttons do the same.
   await page.locator('#undo').click();
@@ -182,7 +200,10 @@ test('Shift+click on the curve inserts a vertex between its neighbours; a click 
   await clickAt(await screenOf(spot), ['Shift']);
   c = (await serverCurves()).at(-1);
   assert.equal(c.vertices.length, 4);
-  assert.ok(near(c.handles[1], spot) < 3 * info.spacing, `inserted at ${c.handles[1]}, clicked ${spot}`);
+  // Where the click's ray met the cloud: under the pointer (the drawn spot itself may float a
+  // little off the cloud along its ray, gamma > 0).
+  const [sx, sy] = await screenOf(spot), [hx, hy] = await screenOf(c.handles[1]);
+  assert.ok(Math.hypot(hx - sx, hy - sy) < 2, `inserted at pixel ${hx}, ${hy}, clicked ${sx}, ${sy}`);
   assert.ok(near(c.handles[2], c.handles[3]) > 0 && c.handles[0][0] < c.handles[1][0] && c.handles[1][0] < c.handles[2][0],
     'the new vertex lies between its neighbours');
   // A click off the curve appends.
@@ -270,7 +291,10 @@ test('rename and hide: kept by the server and through a reload; hidden curves ar
 
 test('mirror across a typed plane: reflected vertices, drawn onto the cloud, named "(mirrored)"', async () => {
   const id = (await active()).id;
+  await page.locator('#gamma').fill('0');  // every node at its projection: on the cloud
+  await idle();
   const original = (await serverCurves()).find((x) => x.id === id);
+  assert.equal(original.gamma, 0);
   // The plane x = 0 (the last's cross-section midway, so the copy lands on the cloud too).
   await page.locator('#mirror-plane').selectOption('typed');
   await page.locator('#mirror-point').fill('0, 0, 0');
