@@ -192,7 +192,7 @@ function renderList() {
     li.classList.toggle('hidden-curve', Boolean(c.hidden));
     const eye = document.createElement('button');
     eye.className = 'eye';
-    eye.textContent = c.hidden ? '◌' : '👁';
+    eye.textContent = c.hidden ? '○' : '◉';  // shapes every font has (no emoji font in some browsers)
     eye.title = c.hidden ? 'Show this curve (H)' : 'Hide this curve (H): not drawn, not picked, still exported';
     eye.dataset.action = 'toggle-hidden';
     eye.addEventListener('click', (e) => {

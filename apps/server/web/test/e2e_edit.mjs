@@ -258,6 +258,42 @@ test('a curve started at another\'s end shares that end point exactly; Alt disab
   await idle();
 });
 
+test('a dragged vertex snaps to another curve\'s end; a new one to a feature line point', async () => {
+  // A feature line through two cloud points, shown as a finished feature job shows its lines.
+  const a = frontPoint(-40, 60), b = frontPoint(-25, 60);
+  await page.evaluate(([p, q]) => window.cloudcurves.viewer.setFeatureLines([{ kind: 'ridge', points: [p, q] }]), [a, b]);
+  await page.keyboard.press('n');
+  const s = await screenOf(a);
+  await clickAt([s[0] + 4, s[1] + 3]);
+  let c = (await serverCurves()).at(-1);
+  assert.equal(c.vertices.length, 1);
+  // The vertex's ray is the camera's ray through the feature point: it passes through it.
+  const p = c.vertices[0], n = c.directions[0], d = a.map((v, k) => v - p[k]);
+  const along = d[0] * n[0] + d[1] * n[1] + d[2] * n[2];
+  const off = Math.hypot(...d.map((v, k) => v - along * n[k]));
+  assert.ok(off < 1e-9 * Math.hypot(...d), `the ray passes ${off} from the feature point`);
+  assert.ok(Math.hypot(...c.handles[0].map((v, k) => v - a[k])) < 2 * info.spacing, 'the vertex is not at the feature point');
+  // A second vertex, then dragged onto the first curve's first vertex: it takes that vertex's ray.
+  await clickWorld(page, frontPoint(-10, 75));
+  const target = (await serverCurves())[0];
+  const t = await screenOf(target.handles[0]);
+  const from = await screenOf((await serverCurves()).at(-1).handles[1]);
+  const box = await canvasBox();
+  await page.mouse.move(box.x + from[0], box.y + from[1]);
+  await page.mouse.down();
+  for (let k = 1; k <= 8; ++k)
+    await page.mouse.move(box.x + from[0] + (t[0] + 3 - from[0]) * k / 8, box.y + from[1] + (t[1] - 2 - from[1]) * k / 8);
+  assert.equal(await page.evaluate(() => document.body.dataset.snap), 'on', 'no snap cue while dragging near the end');
+  await page.mouse.up();
+  await idle();
+  c = (await serverCurves()).at(-1);
+  assert.deepEqual(c.vertices[1], target.vertices[0]);
+  assert.deepEqual(c.handles[1], target.handles[0]);
+  await page.evaluate(() => window.cloudcurves.viewer.setFeatureLines(null));
+  await page.keyboard.press('Shift+Delete');
+  await idle();
+});
+
 test('rename and hide: kept by the server and through a reload; hidden curves are not drawn but exported', async () => {
   const id = (await active()).id;
   const row = page.locator(`#curve-list li[data-id="${id}"]`);
