@@ -3,6 +3,7 @@
 // of the loop in the spline modes; explicit closed equals the open polyline with its closing edge.
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/draw/draw_curve.h>
+#include <cloudcurves/draw/smooth_projection.h>
 #include <cloudcurves/export/curves.h>
 
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <random>
 #include <sstream>
 
 #include "support/analytic.h"
@@ -58,6 +60,53 @@ std::size_t occurrences(const std::string& text, const std::string& what) {
   std::size_t n = 0;
   for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
   return n;
+}
+
+// Half the gradient of the closed loop's energy with respect to t_k (method.md eq. 17 with the
+// loop's wrap-around neighbours): zero at every free node of the minimiser.
+double gradient(const std::vector<Ray>& rays, const std::vector<double>& t_star, double g, const SmoothProjection& s,
+                std::size_t k) {
+  const std::size_t K = rays.size();
+  const Vec3d n = rays[k].direction.normalized();
+  const Vec3d& q = s.points[k];
+  return (1 - g) * (s.t[k] - t_star[k]) + g * ((q - s.points[(k + K - 1) % K]).dot(n) + (q - s.points[(k + 1) % K]).dot(n));
+}
+
+TEST(DrawClosed, TheCyclicSmoothProjectionMinimisesTheLoopsEnergy) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const std::size_t K = 40;
+  std::vector<Ray> rays(K);
+  std::vector<double> t_star(K);
+  for (std::size_t k = 0; k < K; ++k) {  // a wobbly ring of rays pointing roughly inwards
+    const double a = 2 * M_PI * k / K;
+    rays[k] = {Vec3d(2 * std::cos(a), 2 * std::sin(a), 0.3 * u(rng)),
+               Vec3d(-std::cos(a) + 0.2 * u(rng), -std::sin(a) + 0.2 * u(rng), 0.2 * u(rng))};
+    t_star[k] = 1 + 0.1 * u(rng);
+  }
+  for (double g : {0.0, 0.3, 0.9}) {
+    SCOPED_TRACE(g);
+    const SmoothProjection s = smooth_projection_closed(rays, t_star, g);
+    for (std::size_t k = 0; k < K; ++k) EXPECT_NEAR(gradient(rays, t_star, g, s, k), 0, 1e-10) << k;
+    // No seam: the loop's nodes renumbered from 13 give the same nodes.
+    std::vector<Ray> turned(K);
+    std::vector<double> turned_t(K);
+    for (std::size_t k = 0; k < K; ++k) {
+      turned[k] = rays[(k + 13) % K];
+      turned_t[k] = t_star[(k + 13) % K];
+    }
+    const SmoothProjection r = smooth_projection_closed(turned, turned_t, g);
+    for (std::size_t k = 0; k < K; ++k) EXPECT_NEAR(r.t[k], s.t[(k + 13) % K], 1e-10) << k;
+  }
+  // Fixed nodes keep t*; the free ones, across the seam too, are still optimal.
+  std::vector<bool> fixed(K, false);
+  fixed[5] = fixed[30] = true;
+  const SmoothProjection f = smooth_projection_closed(rays, t_star, 0.7, fixed);
+  for (std::size_t k = 0; k < K; ++k) {
+    if (fixed[k]) EXPECT_EQ(f.t[k], t_star[k]);
+    else EXPECT_NEAR(gradient(rays, t_star, 0.7, f, k), 0, 1e-10) << k;
+  }
+  EXPECT_THROW(smooth_projection_closed(std::vector<Ray>(rays.begin(), rays.begin() + 2), {1, 1}, 0.5), Error);
 }
 
 TEST(DrawClosed, EveryModeReturnsToItsStartOnTheCylinder) {

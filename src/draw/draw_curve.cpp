@@ -293,32 +293,22 @@ std::vector<double> smooth_nodes(std::vector<Node>& nodes, const DrawOptions& op
   return offsets;
 }
 
-// Definition 4 around a closed loop (nodes.back() repeats nodes.front()). The loop's system is
-// cyclic tridiagonal; a fixed node splits it into open runs exactly, so the loop is cut at its
-// first fixed node (a design vertex; node 0 when fix_vertices is off, as an open curve's ends are
-// always fixed) and solved as the open chain from that node round to itself.
+// Definition 4 around a closed loop (nodes.back() repeats nodes.front()): the loop's nodes with
+// smooth_projection_closed's cyclic system; the vertices' nodes fixed if asked.
 std::vector<double> smooth_nodes_closed(std::vector<Node>& nodes, const DrawOptions& options) {
   std::vector<double> offsets(nodes.size(), 0.0);
   const std::size_t m = nodes.size() - 1;  // nodes of the loop
   if (m < 3) return offsets;
-  std::size_t cut = 0;
-  if (options.fix_vertices)
-    for (std::size_t k = 0; k < m; ++k)
-      if (nodes[k].vertex != npos) {
-        cut = k;
-        break;
-      }
-  std::vector<Ray> rays(m + 1);
-  std::vector<bool> fixed(m + 1, false);
-  for (std::size_t j = 0; j <= m; ++j) {
-    const Node& n = nodes[(cut + j) % m];
-    rays[j] = {n.point, n.direction};
-    fixed[j] = options.fix_vertices && n.vertex != npos;
+  std::vector<Ray> rays(m);
+  std::vector<bool> fixed(m, false);
+  for (std::size_t k = 0; k < m; ++k) {
+    rays[k] = {nodes[k].point, nodes[k].direction};
+    fixed[k] = options.fix_vertices && nodes[k].vertex != npos;
   }
-  const SmoothProjection s = smooth_projection(rays, std::vector<double>(m + 1, 0.0), options.gamma, fixed);
-  for (std::size_t j = 0; j < m; ++j) {
-    nodes[(cut + j) % m].point = s.points[j];
-    offsets[(cut + j) % m] = s.t[j];
+  const SmoothProjection s = smooth_projection_closed(rays, std::vector<double>(m, 0.0), options.gamma, fixed);
+  for (std::size_t k = 0; k < m; ++k) {
+    nodes[k].point = s.points[k];
+    offsets[k] = s.t[k];
   }
   nodes[m].point = nodes[0].point;
   offsets[m] = offsets[0];

@@ -10,16 +10,19 @@
 
 namespace cloudcurves {
 
-SmoothProjection smooth_projection(const std::vector<Ray>& rays, const std::vector<double>& t_star, double gamma,
-                                   const std::vector<bool>& fixed) {
-  const char* fn = "smooth_projection";
+namespace {
+
+// Unit directions; throws for every bad argument (naming `fn`).
+std::vector<Vec3d> checked_directions(const char* fn, const std::vector<Ray>& rays, const std::vector<double>& t_star,
+                                      double gamma, const std::vector<bool>& fixed, std::size_t min_nodes) {
   if (!(gamma >= 0 && gamma <= 1)) {
     std::ostringstream msg;
     msg << fn << ": gamma=" << gamma << " must be in [0, 1]";
     throw Error(msg.str());
   }
   const std::size_t K = rays.size();
-  if (K < 2) throw Error(std::string(fn) + ": " + std::to_string(K) + " nodes, needs at least 2");
+  if (K < min_nodes)
+    throw Error(std::string(fn) + ": " + std::to_string(K) + " nodes, needs at least " + std::to_string(min_nodes));
   if (t_star.size() != K)
     throw Error(std::string(fn) + ": t_star has " + std::to_string(t_star.size()) + " entries for " +
                 std::to_string(K) + " rays");
@@ -36,6 +39,15 @@ SmoothProjection smooth_projection(const std::vector<Ray>& rays, const std::vect
     if (!std::isfinite(t_star[k])) throw Error(std::string(fn) + ": t_star" + at + " is not finite");
     n[k] = rays[k].direction / norm;
   }
+  return n;
+}
+
+}  // namespace
+
+SmoothProjection smooth_projection(const std::vector<Ray>& rays, const std::vector<double>& t_star, double gamma,
+                                   const std::vector<bool>& fixed) {
+  const std::vector<Vec3d> n = checked_directions("smooth_projection", rays, t_star, gamma, fixed, 2);
+  const std::size_t K = rays.size();
 
   SmoothProjection out;
   out.t = t_star;
@@ -72,6 +84,72 @@ SmoothProjection smooth_projection(const std::vector<Ray>& rays, const std::vect
   }
   out.points.resize(K);
   for (std::size_t k = 0; k < K; ++k) out.points[k] = p(k) + out.t[k] * n[k];
+  return out;
+}
+
+}  // namespace cloudcurves
+
+namespace cloudcurves {
+
+SmoothProjection smooth_projection_closed(const std::vector<Ray>& rays, const std::vector<double>& t_star,
+                                          double gamma, const std::vector<bool>& fixed) {
+  const std::vector<Vec3d> n = checked_directions("smooth_projection_closed", rays, t_star, gamma, fixed, 3);
+  const std::size_t K = rays.size();
+  std::size_t cut = K;  // the first fixed node, if any
+  for (std::size_t k = 0; k < fixed.size() && cut == K; ++k)
+    if (fixed[k]) cut = k;
+  if (cut == K && gamma == 1) cut = 0;  // see the header
+  SmoothProjection out;
+  if (cut < K) {
+    // The open chain from the cut round to itself (its copy last); the ends are fixed there.
+    std::vector<Ray> chain(K + 1);
+    std::vector<double> t(K + 1);
+    std::vector<bool> chain_fixed(K + 1, false);
+    for (std::size_t j = 0; j <= K; ++j) {
+      const std::size_t k = (cut + j) % K;
+      chain[j] = rays[k];
+      t[j] = t_star[k];
+      chain_fixed[j] = !fixed.empty() && fixed[k];
+    }
+    const SmoothProjection s = smooth_projection(chain, t, gamma, chain_fixed);
+    out.t.resize(K);
+    for (std::size_t j = 0; j < K; ++j) out.t[(cut + j) % K] = s.t[j];
+  } else {
+    // Rows k = 0..K-1 (indices mod K): ((1-g) + 2g) t_k - g (n_k-1 . n_k) t_k-1 - g (n_k . n_k+1) t_k+1
+    // = (1-g) t*_k + g c_k. The corners A(0, K-1) and A(K-1, 0) are removed by Sherman-Morrison:
+    // A = T + u v^T with u = (-b_0, 0, .., 0, corner), v = (1, 0, .., 0, -corner / b_0).
+    const double g = gamma;
+    const auto& p = [&](std::size_t k) -> const Vec3d& { return rays[k % K].origin; };
+    std::vector<double> sub(K), diag(K, (1 - g) + 2 * g), super(K), rhs(K);
+    for (std::size_t k = 0; k < K; ++k) {
+      const std::size_t prev = (k + K - 1) % K, next = (k + 1) % K;
+      sub[k] = -g * n[prev].dot(n[k]);
+      super[k] = -g * n[k].dot(n[next]);
+      const double c = (p(prev) - p(k)).dot(n[k]) + (p(next) - p(k)).dot(n[k]);
+      rhs[k] = (1 - g) * t_star[k] + g * c;
+    }
+    const double corner = sub[0];  // A(0, K-1) = A(K-1, 0) (symmetric)
+    const double b0 = diag[0];
+    diag[0] -= -b0;                              // b_0 - gamma_SM with gamma_SM = -b_0
+    diag[K - 1] -= corner * corner / -b0;        // b_K-1 - corner^2 / gamma_SM
+    std::vector<double> u(K, 0.0);
+    u[0] = -b0;
+    u[K - 1] = corner;
+    const std::vector<double> x = solve_tridiagonal(sub, diag, super, rhs);
+    const std::vector<double> z = solve_tridiagonal(sub, diag, super, u);
+    const double vx = x[0] + corner / -b0 * x[K - 1], vz = z[0] + corner / -b0 * z[K - 1];
+    const double factor = vx / (1 + vz);
+    out.t.resize(K);
+    for (std::size_t k = 0; k < K; ++k) out.t[k] = x[k] - factor * z[k];
+    // Positive definite for gamma < 1; keep the projections if rounding ever says otherwise.
+    for (double t : out.t)
+      if (!std::isfinite(t)) {
+        out.t = t_star;
+        break;
+      }
+  }
+  out.points.resize(K);
+  for (std::size_t k = 0; k < K; ++k) out.points[k] = rays[k].origin + out.t[k] * n[k];
   return out;
 }
 

@@ -28,4 +28,14 @@ struct SmoothProjection {
 SmoothProjection smooth_projection(const std::vector<Ray>& rays, const std::vector<double>& t_star, double gamma,
                                    const std::vector<bool>& fixed = {});
 
+// The same energy around a closed loop of K >= 3 nodes: the last node's neighbour is the first,
+// E = (1 - gamma) sum_k (t_k - t*_k)^2 + gamma sum_k |q_k - q_(k+1) mod K|^2, so eq. 17 is a
+// cyclic tridiagonal system. No node is fixed unless `fixed` says so. With a fixed node the cycle
+// splits exactly into open runs, solved as smooth_projection's; without one it is solved whole
+// (Sherman-Morrison on the Thomas algorithm, O(K)), except at gamma = 1, where E alone may not
+// fix the loop's position on parallel rays: node 0 is then held at t*_0. The same errors as
+// smooth_projection, and fewer than 3 nodes.
+SmoothProjection smooth_projection_closed(const std::vector<Ray>& rays, const std::vector<double>& t_star,
+                                          double gamma, const std::vector<bool>& fixed = {});
+
 }  // namespace cloudcurves
