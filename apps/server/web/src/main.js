@@ -61,7 +61,7 @@ function bodyOf(c) {
 // The smallest free "curveN" of this page; another tab may hold it too, and then the server
 // answers 409 and syncCurve takes the next one.
 function newId(taken = []) {
-  const used = new Set([...state.curves.map((c) => c.id), ...taken]);
+  const used = new Set([...state.curves.map((c) => c.id), ...retired.keys(), ...taken]);  // undo may revive those
   for (let i = 1; ; ++i) if (!used.has(`curve${i}`)) return `curve${i}`;
 }
 
@@ -206,7 +206,8 @@ function renderList() {
     name.addEventListener('dblclick', () => startRename(c));
     const meta = document.createElement('span');
     meta.className = 'meta';
-    meta.textContent = `${c.vertices.length} v · ${c.points.length >= 2 ? formatLength(c.length) : c.status}`;
+    const drawn = c.points.length >= 2 ? `${formatLength(c.length)}${c.status === 'complete' ? '' : ` · ${c.status}`}` : c.status;
+    meta.textContent = `${c.vertices.length} v · ${drawn}`;
     li.append(eye, sw, name, meta);
     li.addEventListener('click', () => activate(c.id));
     ul.append(li);
