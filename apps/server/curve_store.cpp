@@ -25,7 +25,7 @@ CurveSpec CurveStore::parse(const app::JsonInput& in, const nlohmann::json& j, c
   return parse_curve_spec(in, j, where, limits_.max_vertices);
 }
 
-CurveStore::Drawn CurveStore::draw(const CurveSpec& spec, std::uint64_t revision) const {
+CurveStore::Drawn CurveStore::draw(const CurveSpec& spec, std::uint64_t revision, IncrementalDrawer& drawer) const {
   const auto start = std::chrono::steady_clock::now();
   const Vec3d origin = context_.cloud().origin;
   DrawOptions options;
@@ -38,9 +38,10 @@ CurveStore::Drawn CurveStore::draw(const CurveSpec& spec, std::uint64_t revision
   // Where each design vertex lands (the handles the designer drags).
   std::vector<Ray> rays;
   for (std::size_t i = 0; i < spec.vertices.size(); ++i) rays.push_back({spec.vertices[i] - origin, spec.directions[i]});
+  IncrementalDrawer::Redraw redraw = drawer.begin();
   std::vector<ProjectionResult> handles;
   try {
-    handles = project_points(context_, rays, options.projection);
+    handles = redraw.project(rays, options.projection);
   } catch (const Error& e) {
     throw HttpError(422, e.what(), "/directions");
   }
@@ -69,7 +70,7 @@ CurveStore::Drawn CurveStore::draw(const CurveSpec& spec, std::uint64_t revision
   } else {
     DrawnCurve drawn;
     try {
-      drawn = draw_curve(context_, design_from_rays(rays), options);
+      drawn = redraw.draw(design_from_rays(rays), options);
     } catch (const Error& e) {
       throw HttpError(422, e.what(), "/vertices");
     }
@@ -90,6 +91,7 @@ CurveStore::Drawn CurveStore::draw(const CurveSpec& spec, std::uint64_t revision
   j["length"] = length;
   j["points"] = points_json(points);
   j["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  drawer.keep(std::move(redraw));
   return out;
 }
 
@@ -99,7 +101,8 @@ nlohmann::json CurveStore::create(CurveSpec spec) {
     if (curves_.count(spec.id)) throw HttpError(409, "curve \"" + spec.id + "\" exists", "/id");
   }
   const std::uint64_t revision = next_revision_++;
-  Drawn drawn = draw(spec, revision);  // outside the lock
+  auto drawer = std::make_shared<IncrementalDrawer>(context_);
+  Drawn drawn = draw(spec, revision, *drawer);  // outside the lock
   std::lock_guard<std::mutex> lock(mutex_);
   if (curves_.size() >= limits_.max_curves)
     throw HttpError(413, "at most " + std::to_string(limits_.max_curves) + " curves");
@@ -116,18 +119,22 @@ nlohmann::json CurveStore::create(CurveSpec spec) {
   e.revision = revision;
   e.order = next_order_++;
   e.drawn = std::move(drawn);
+  e.drawer = std::move(drawer);
   return e.drawn.json;
 }
 
 nlohmann::json CurveStore::update(const std::string& id, CurveSpec spec) {
   if (!spec.id.empty() && spec.id != id) throw HttpError(400, "body id \"" + spec.id + "\" differs from the URL's", "/id");
   spec.id = id;
+  std::shared_ptr<IncrementalDrawer> drawer;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!curves_.count(id)) throw HttpError(404, "no curve \"" + id + "\"");
+    const auto it = curves_.find(id);
+    if (it == curves_.end()) throw HttpError(404, "no curve \"" + id + "\"");
+    drawer = it->second.drawer;
   }
   const std::uint64_t revision = next_revision_++;
-  Drawn drawn = draw(spec, revision);
+  Drawn drawn = draw(spec, revision, *drawer);
   std::lock_guard<std::mutex> lock(mutex_);
   const auto it = curves_.find(id);
   if (it == curves_.end()) throw HttpError(404, "no curve \"" + id + "\" (deleted meanwhile)");
@@ -188,12 +195,22 @@ nlohmann::json CurveStore::replace_all(std::vector<CurveSpec> specs) {
     for (std::size_t k = 0; k < i; ++k)
       if (!specs[i].id.empty() && specs[i].id == specs[k].id)
         throw HttpError(400, "two polylines named \"" + specs[i].id + "\"", "/polylines/" + std::to_string(i) + "/id");
+  // A curve that keeps its id keeps its drawer (and so its projections: a design loaded again, or
+  // one edit undone, redraws quickly).
+  std::vector<std::shared_ptr<IncrementalDrawer>> drawers(specs.size());
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (std::size_t i = 0; i < specs.size(); ++i)
+      if (const auto it = curves_.find(specs[i].id); !specs[i].id.empty() && it != curves_.end())
+        drawers[i] = it->second.drawer;
+  }
   std::vector<Drawn> drawn;
   std::vector<std::uint64_t> revisions;
   for (std::size_t i = 0; i < specs.size(); ++i) {
     revisions.push_back(next_revision_++);
+    if (!drawers[i]) drawers[i] = std::make_shared<IncrementalDrawer>(context_);
     try {
-      drawn.push_back(draw(specs[i], revisions.back()));
+      drawn.push_back(draw(specs[i], revisions.back(), *drawers[i]));
     } catch (const HttpError& e) {
       throw HttpError(e.status(), e.what(), "/polylines/" + std::to_string(i) + e.pointer());
     }
@@ -215,6 +232,7 @@ nlohmann::json CurveStore::replace_all(std::vector<CurveSpec> specs) {
     e.revision = revisions[i];
     e.order = next_order_++;
     e.drawn = std::move(drawn[i]);
+    e.drawer = std::move(drawers[i]);
     a.push_back(e.drawn.json);
   }
   return {{"curves", std::move(a)}};

@@ -3,12 +3,16 @@
 // drawing parameters, and the curve last drawn from it onto the cloud (method.md A.5-A.7). Shared by
 // every client (browser tab) of one server. Drawing runs outside the lock, so long curves never
 // block other requests; of two overlapping updates of one curve, the one that started last wins.
+// Each curve has an IncrementalDrawer, so that a redraw after an edit projects only the nodes whose
+// rays changed (the answer is a full draw's, bit for bit).
 #include <cloudcurves/draw/draw_curve.h>
+#include <cloudcurves/draw/incremental_draw.h>
 #include <cloudcurves/export/curves.h>
 
 #include <atomic>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -59,8 +63,9 @@ class CurveStore {
     std::uint64_t revision = 0;
     std::uint64_t order = 0;
     Drawn drawn;
+    std::shared_ptr<IncrementalDrawer> drawer;  // shared with draws in flight
   };
-  Drawn draw(const CurveSpec& spec, std::uint64_t revision) const;
+  Drawn draw(const CurveSpec& spec, std::uint64_t revision, IncrementalDrawer& drawer) const;
   std::vector<const Entry*> ordered() const;  // caller holds mutex_
 
   const ProjectionContext& context_;

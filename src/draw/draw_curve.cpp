@@ -8,6 +8,8 @@
 #include <cloudcurves/spline/discretise.h>
 #include <cloudcurves/spline/interpolate.h>
 
+#include "ray_projector.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -109,6 +111,9 @@ Vec3d normalised_or_nan(const Vec3d& v) {
   return v / norm;
 }
 
+// The projector of the draw_curve_with call running on this thread (null: project_points).
+thread_local const draw_detail::RayProjector* active_projector = nullptr;
+
 // Projects rays whose direction may be NaN (no usable direction: counted as a miss).
 std::vector<ProjectionResult> project_all(const ProjectionContext& context, const std::vector<Ray>& rays,
                                           const ProjectionOptions& options) {
@@ -123,7 +128,8 @@ std::vector<ProjectionResult> project_all(const ProjectionContext& context, cons
     }
   std::vector<ProjectionResult> results(rays.size());  // default: miss, NaN point
   if (valid.empty()) return results;
-  std::vector<ProjectionResult> got = project_points(context, valid, options);
+  std::vector<ProjectionResult> got =
+      active_projector ? (*active_projector)(valid, options) : project_points(context, valid, options);
   for (std::size_t j = 0; j < got.size(); ++j) results[where[j]] = got[j];
   return results;
 }
@@ -293,6 +299,20 @@ std::vector<double> smooth_nodes(std::vector<Node>& nodes, const DrawOptions& op
   return offsets;
 }
 
+// A node ray of the spline modes, its origin rounded to `grid` (a power of two, 1/512 to 1/256 of
+// the spacing) and its direction's components to 2^-20 (1e-6: 1 um at 1 m). Moving one vertex moves
+// every node of an interpolating spline, by an amount that falls about 4-fold per span; rounded,
+// the far nodes' rays are exactly those of the previous draw, so that a redraw (incremental_draw.h)
+// projects only the nodes near the move. Both roundings are far below chord_tolerance_spacings.
+Ray rounded_node_ray(const Vec3d& origin, const Vec3d& direction, double grid) {
+  if (!direction.allFinite()) return {origin, direction};  // a miss all the same
+  const auto round = [](const Vec3d& v, double step) {
+    return Vec3d(std::nearbyint(v.x() / step) * step, std::nearbyint(v.y() / step) * step,
+                 std::nearbyint(v.z() / step) * step);
+  };
+  return {round(origin, grid), round(direction, std::ldexp(1.0, -20)).normalized()};
+}
+
 // Definitions 5 and 6: the design spline's adaptive node set, each node projected.
 // The design vertices moved along their own rays to `standoff` in front of their projections
 // (a vertex that misses gets the ray parameter interpolated from its neighbours that hit). The
@@ -351,6 +371,7 @@ std::vector<Node> spline_nodes(const ProjectionContext& context, const DesignPol
 
   std::vector<Ray> rays(disc.points.size());
   std::vector<std::size_t> vertex(disc.points.size(), npos);
+  const double grid = std::ldexp(1.0, std::ilogb(context.spacing()) - 8);
   std::size_t next_vertex = 0;
   for (std::size_t k = 0; k < rays.size(); ++k) {
     const double u = disc.params[k];
@@ -358,7 +379,7 @@ std::vector<Node> spline_nodes(const ProjectionContext& context, const DesignPol
     while (next_vertex < params.size() && params[next_vertex] < u) ++next_vertex;
     if (next_vertex < params.size() && params[next_vertex] == u) vertex[k] = next_vertex++;
     const Vec3d n = single ? directions[0] : evaluate_direction(out.design_directions, u);
-    rays[k] = {disc.points[k], n};  // NaN where the interpolated direction vanishes: a miss
+    rays[k] = rounded_node_ray(disc.points[k], n, grid);  // NaN where the direction vanishes: a miss
   }
   const std::vector<ProjectionResult> results = project_all(context, rays, options.projection);
   NodeChain chain(out.missed);
@@ -394,6 +415,20 @@ DrawnCurve failed_curve(DrawnCurve out, std::size_t vertices) {
 }
 
 }  // namespace
+
+namespace draw_detail {
+
+DrawnCurve draw_curve_with(const ProjectionContext& context, const DesignPolyline& design, const DrawOptions& options,
+                           const RayProjector& projector) {
+  struct Restore {
+    const RayProjector* previous;
+    ~Restore() { active_projector = previous; }
+  } restore{active_projector};
+  active_projector = &projector;
+  return draw_curve(context, design, options);
+}
+
+}  // namespace draw_detail
 
 DrawnCurve draw_curve(const ProjectionContext& context, const DesignPolyline& design, const DrawOptions& options) {
   const std::vector<Vec3d> directions = validate_design(design);
