@@ -4,7 +4,7 @@
 // or lowered by 3 spacings. Prints a table: nodes of the curve, milliseconds (median and largest of
 // the repeats), the rays the redraw projected anew (of all it needed), and a redraw of an unchanged
 // design (every projection kept: what the drawing costs besides projecting).
-//   build/bench/redraw_bench [repeats]     (REDRAW_BENCH_POINTS=200000 for a smaller last)
+//   build/bench/redraw_bench [repeats [mode]]     (REDRAW_BENCH_POINTS=200000 for a smaller last)
 #include <cloudcurves/draw/draw_curve.h>
 #include <cloudcurves/draw/incremental_draw.h>
 
@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
     const DesignPolyline designs[2] = {bench::side_curve(*scene, vertices, moved, 3),
                                        bench::side_curve(*scene, vertices, moved, 0)};
     for (const DrawMode mode : modes) {
+      if (argc > 2 && parse_draw_mode(argv[2]) != mode) continue;
       DrawOptions options;
       options.mode = mode;
       std::size_t nodes = 0;
