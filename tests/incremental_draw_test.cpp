@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <memory>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -286,6 +287,23 @@ TEST(IncrementalDraw, BadInputThrowsAsDrawCurve) {
   EXPECT_THROW(drawer.draw(helix(5), bad), Error);
   expect_same(drawer.draw(helix(5), {}), draw_curve(*s.context, helix(5), {}));
   EXPECT_THROW(drawer.draw(helix(5), bad), Error);  // kept projections do not hide the bad options
+  // A bad ray after kept ones: project_points' error, naming its index in the whole batch.
+  const std::vector<Ray> good = {{Vec3d(2, 0, 0), Vec3d(-1, 0, 0)}};
+  IncrementalDrawer::Redraw first = drawer.begin();
+  first.project(good, {});
+  drawer.keep(std::move(first));
+  const std::vector<Ray> rays = {good[0], {Vec3d(2, 0, 0), Vec3d::Zero()}};
+  const auto message = [](auto&& f) {
+    try {
+      f();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  IncrementalDrawer::Redraw second = drawer.begin();
+  EXPECT_EQ(message([&] { second.project(rays, {}); }), message([&] { project_points(*s.context, rays, {}); }));
+  EXPECT_NE(message([&] { project_points(*s.context, rays, {}); }).find("rays[1]"), std::string::npos);
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 // Redrawing with the previous draw's projections kept (draw/incremental_draw.h).
 #include <cloudcurves/draw/incremental_draw.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <unordered_map>
 #include <utility>
@@ -84,10 +86,25 @@ IncrementalDrawer::Redraw::Redraw(Redraw&&) noexcept = default;
 IncrementalDrawer::Redraw& IncrementalDrawer::Redraw::operator=(Redraw&&) noexcept = default;
 IncrementalDrawer::Redraw::~Redraw() = default;
 
+namespace {
+
+// A ray project_points refuses (it names the first by its index in the whole batch).
+bool bad_ray(const Ray& ray) {
+  const double norm = ray.direction.norm();
+  return !ray.origin.allFinite() || !ray.direction.allFinite() || !(norm > 0) || !std::isfinite(norm);
+}
+
+// Below this many rays a redraw projects on the calling thread: a drag step projects a few dozen,
+// about 1 ms of work, and on shared cores a parallel region's barrier can cost ten times that.
+constexpr std::size_t kSerialBatch = 128;
+
+}  // namespace
+
 std::vector<ProjectionResult> IncrementalDrawer::Redraw::project(const std::vector<Ray>& rays,
                                                                  const ProjectionOptions& options) {
-  // Nothing to look up: project_points still checks the options.
-  if (rays.empty()) return project_points(*state_->context, rays, options);
+  // Nothing to look up, or a ray to refuse: project_points checks and words the error.
+  if (rays.empty() || std::any_of(rays.begin(), rays.end(), bad_ray))
+    return project_points(*state_->context, rays, options);
   const ProjectionCache::Bucket* previous = state_->previous ? state_->previous->find(options) : nullptr;
   ResultMap& now = state_->used->at(options).results;
   std::vector<ProjectionResult> results(rays.size());
@@ -109,8 +126,14 @@ std::vector<ProjectionResult> IncrementalDrawer::Redraw::project(const std::vect
     ++stats_.reused;
   }
   if (missing.empty()) return results;
-  // Throws as project_points for a bad ray or options: a ray kept earlier was projected without.
-  const std::vector<ProjectionResult> got = project_points(*state_->context, missing, options);
+  std::vector<ProjectionResult> got;
+  if (missing.size() < kSerialBatch) {
+    project_points(*state_->context, {}, options);  // throws for bad options, as below
+    got.reserve(missing.size());
+    for (const Ray& ray : missing) got.push_back(project_point(*state_->context, ray, options));  // as project_points
+  } else {
+    got = project_points(*state_->context, missing, options);
+  }
   for (std::size_t j = 0; j < got.size(); ++j) {
     results[where[j]] = got[j];
     now.emplace(key_of(missing[j]), got[j]);
