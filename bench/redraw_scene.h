@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <ctime>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -59,17 +60,29 @@ inline DesignPolyline side_curve(const LastScene& s, int vertices, int moved = -
   return d;
 }
 
-// Milliseconds of f(), the median of `repeats` runs (and the largest in `max_ms`).
+// CPU time of the calling thread (ms): the work itself, whatever else shares the cores.
+inline double thread_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
+
+// Milliseconds of f(), the median of `repeats` runs (and the largest in `max_ms`; the median CPU
+// time of the calling thread in `cpu_ms`).
 template <class F>
-double median_ms(int repeats, F&& f, double* max_ms = nullptr) {
-  std::vector<double> t;
+double median_ms(int repeats, F&& f, double* max_ms = nullptr, double* cpu_ms = nullptr) {
+  std::vector<double> t, cpu;
   for (int r = 0; r < repeats; ++r) {
+    const double cpu0 = thread_cpu_ms();
     const auto start = std::chrono::steady_clock::now();
     f(r);
     t.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    cpu.push_back(thread_cpu_ms() - cpu0);
   }
   std::sort(t.begin(), t.end());
+  std::sort(cpu.begin(), cpu.end());
   if (max_ms) *max_ms = t.back();
+  if (cpu_ms) *cpu_ms = cpu[cpu.size() / 2];
   return t[t.size() / 2];
 }
 

@@ -38,7 +38,7 @@ async function dragHandle(index, dy, steps = 8) {
 }
 
 test('a curve of eight clicks', async () => {
-  for (let i = 0; i < 8; ++i) await clickWorld(page, frontPoint(-90 + 25 * i, 10 + 12 * Math.sin(i)));
+  for (let i = 0; i < 8; ++i) await clickWorld(page, frontPoint(-90 + 25 * i, 30 + 8 * Math.sin(i)));
   const { curves } = await get('/api/curves');
   assert.equal(curves.length, 1);
   id = curves[0].id;
@@ -46,11 +46,12 @@ test('a curve of eight clicks', async () => {
   assert.equal(curves[0].status, 'complete');
 });
 
-for (const mode of ['smooth-spline', 'spline', 'smooth', 'subdivide', 'explicit']) {
+const modes = ['smooth-spline', 'spline', 'smooth', 'subdivide', 'explicit'];
+for (const [k, mode] of modes.entries()) {
   test(`${mode}: after a drag the curve is what a fresh draw of its design gives`, async () => {
     await page.locator('#mode').selectOption(mode);
     await idle();
-    const before = await dragHandle(3, 30);
+    const before = await dragHandle(3, k % 2 ? -25 : 25);  // down and up in turn: stays on the last
     const dragged = await get(`/api/curves/${id}`);
     assert.equal(dragged.mode, mode);
     assert.ok(dragged.revision > before.revision);
