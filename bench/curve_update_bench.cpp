@@ -2,11 +2,12 @@
 // request body as the page sends it, parsed (JSON text, then the curve spec), CurveStore::update
 // (drawing, then the answer as JSON) and the answer written out as text, each timed apart. The
 // middle vertex moves by 3 spacings between requests. Prints a table per mode and vertex count:
-// milliseconds (the parts: means of the repeats; total: their median) and the answer's size.
+// milliseconds (medians of the repeats, each part's and the total's apart) and the answer's size.
 //   build/bench/curve_update_bench [repeats]     (REDRAW_BENCH_POINTS=200000 for a smaller last)
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "curve_store.h"
 #include "json_input.h"
@@ -50,7 +51,12 @@ int main(int argc, char** argv) {
         app::JsonInput in = app::JsonInput::from_text(bodies[1], "request");
         store.create(store.parse(in, in.root(), ""));
       }
-      double parse = 0, update = 0, dump = 0;
+      std::vector<double> parse, update, dump;
+      const auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+      const auto median = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        return v[v.size() / 2];
+      };
       std::size_t bytes = 0, nodes = 0;
       const double total = bench::median_ms(repeats, [&](int r) {
         const auto t0 = std::chrono::steady_clock::now();
@@ -62,15 +68,14 @@ int main(int argc, char** argv) {
         const auto t2 = std::chrono::steady_clock::now();
         const std::string text = answer.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
         const auto t3 = std::chrono::steady_clock::now();
-        // Sums over the repeats; the medians of the parts would not add up to the total's.
-        parse += std::chrono::duration<double, std::milli>(t1 - t0).count();
-        update += std::chrono::duration<double, std::milli>(t2 - t1).count();
-        dump += std::chrono::duration<double, std::milli>(t3 - t2).count();
+        parse.push_back(ms(t0, t1));
+        update.push_back(ms(t1, t2));
+        dump.push_back(ms(t2, t3));
         bytes = text.size();
         nodes = answer["points"].size();
       });
       std::printf("%-14s %8d %7zu %9.2f %9.2f %9.2f %9.2f %10.1f\n", to_string(mode), vertices, nodes,
-                  parse / repeats, update / repeats, dump / repeats, total, bytes / 1000.0);
+                  median(parse), median(update), median(dump), total, bytes / 1000.0);
       std::fflush(stdout);
     }
   }
