@@ -63,3 +63,19 @@ TEST(ServeCli, TheTokenCanBeFixedOrTurnedOff) {
   EXPECT_NE(bad.out.find("--token"), std::string::npos) << bad.out;
   EXPECT_EQ(run_cli("serve " + cloud + " --port 0 --token x --no-token").code, 2);
 }
+
+TEST(ServeCli, DesignPreloadsTheCurvesOrStopsTheStart) {
+  TempDir dir;
+  const std::string cloud = grid_cloud(dir);
+  const std::string good = dir.write("design.json", R"({"polylines": [{"vertices": [[1, 1, 3], [8, 6, 3]], "direction": [0, 0, -1]}]})");
+  // stderr's count line comes first, then the address.
+  const std::string line = served_line(cloud, "--design " + good);
+  EXPECT_NE(line.find("1 curve(s) from " + good), std::string::npos) << line;
+  const std::string bad = dir.write("bad.json", R"({"polylines": [{"vertices": [[1, 1]], "direction": [0, 0, -1]}]})");
+  const CliRun refused = run_cli("serve " + cloud + " --port 0 --design " + bad);
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.out.find("bad.json: /polylines/0/vertices/0"), std::string::npos) << refused.out;
+  const CliRun missing = run_cli("serve " + cloud + " --port 0 --design " + dir.path("none.json"));
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.out.find("none.json"), std::string::npos) << missing.out;
+}

@@ -1,6 +1,7 @@
-// `cloudcurves serve CLOUD [--port P] [--host H] [--open] [--token T | --no-token]`: loads the cloud
-// once and serves the web app and its JSON API (apps/server, docs/web.md) until Ctrl-C. The API
-// wants the run's secret token, which the printed address carries.
+// `cloudcurves serve CLOUD [--design DESIGN.json] [--port P] [--host H] [--open] [--token T | --no-token]`:
+// loads the cloud (and the design's curves) and serves the web app and its JSON API (apps/server,
+// docs/web.md) until Ctrl-C; the page can open other clouds meanwhile. The API wants the run's
+// secret token, which the printed address carries.
 #include <cstdio>
 
 #include "cli_common.h"
@@ -13,6 +14,8 @@
 
 #include <atomic>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "access.h"
@@ -25,11 +28,12 @@ namespace cloudcurves::cli {
 namespace {
 
 struct ServeCommandOptions {
-  std::string cloud, host = "127.0.0.1";
+  std::string cloud, design, host = "127.0.0.1";
   int port = 8080;
   bool open = false, log = false, no_token = false;
   std::string token;
   double max_body_mb = 8;
+  double max_upload_mb = 2048;
   InputOptions input;
 };
 
@@ -44,9 +48,21 @@ void open_browser(const std::string& url, const GlobalOptions& global) {
   std::thread([pid] { waitpid(pid, nullptr, 0); }).detach();
 }
 
+// The text of a DESIGN.json (the server reads it as PUT /api/design does).
+std::string read_design(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error("serve: --design " + path + ": cannot open the file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in.good() && !in.eof()) throw Error("serve: --design " + path + ": cannot read the file");
+  return text.str();
+}
+
 int run_serve(const ServeCommandOptions& o, const GlobalOptions& global) {
   if (!(o.max_body_mb > 0 && o.max_body_mb <= 1024))
     throw Error("serve: --max-body-mb=" + std::to_string(o.max_body_mb) + " is outside (0, 1024]");
+  if (!(o.max_upload_mb > 0 && o.max_upload_mb <= 1024 * 1024))
+    throw Error("serve: --max-upload-mb=" + std::to_string(o.max_upload_mb) + " is outside (0, 1048576]");
   if (!o.token.empty() && !server::valid_token(o.token))
     throw Error("serve: --token must be 1 to 256 of A-Z a-z 0-9 . _ ~ - (it goes into the address as it is)");
   // Ctrl-C and SIGTERM are taken by a waiting thread (blocked here before any thread starts, so
@@ -57,9 +73,13 @@ int run_serve(const ServeCommandOptions& o, const GlobalOptions& global) {
   sigaddset(&stop_signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
 
+  std::string design;
+  if (!o.design.empty()) design = read_design(o.design);  // before the cloud: a typo fails at once
   ProgressBar bar(global.progress());
   LoadedCloud loaded = load(o.cloud, o.input, global, bar);
   server::ServerOptions options;
+  options.max_upload_bytes = static_cast<std::size_t>(o.max_upload_mb * 1024 * 1024);
+  options.read = o.input.read_options();
   options.host = o.host;
   options.port = o.port;
   options.max_body_bytes = static_cast<std::size_t>(o.max_body_mb * 1024 * 1024);
@@ -68,6 +88,10 @@ int run_serve(const ServeCommandOptions& o, const GlobalOptions& global) {
   options.require_token = !o.no_token;
   const std::size_t n = loaded.cloud.size();
   server::Server server(std::move(loaded.cloud), std::filesystem::path(o.cloud).filename().string(), options);
+  if (!design.empty()) {
+    const std::size_t curves = server.load_design(design, o.design);
+    if (!global.quiet) std::fprintf(stderr, "cloudcurves: %zu curve(s) from %s\n", curves, o.design.c_str());
+  }
   server.bind();
   std::printf("cloudcurves: serving %s (%zu points) at %s  (Ctrl-C stops)\n", o.cloud.c_str(), n, server.url().c_str());
   std::fflush(stdout);
@@ -98,10 +122,14 @@ Command add_serve_command(CLI::App& app, const GlobalOptions& global) {
   auto options = std::make_shared<ServeCommandOptions>();
   CLI::App* sub = app.add_subcommand("serve", "Serve the web app for drawing curves on the cloud in a browser (docs/web.md)");
   sub->add_option("CLOUD", options->cloud, "Point cloud")->required();
+  sub->add_option("--design", options->design,
+                  "DESIGN.json: curves to draw at the start (as the page's Load design; a bad design stops the start)");
   sub->add_option("--port", options->port, "TCP port (0: any free port)")->check(CLI::Range(0, 65535))->capture_default_str();
   sub->add_option("--host", options->host, "Address to listen on (127.0.0.1: this computer only)")->capture_default_str();
   sub->add_flag("--open", options->open, "Open the page in the desktop's browser (xdg-open)");
   sub->add_option("--max-body-mb", options->max_body_mb, "Largest request body accepted, MiB")->capture_default_str();
+  sub->add_option("--max-upload-mb", options->max_upload_mb, "Largest cloud file the page may upload, MiB")
+      ->capture_default_str();
   sub->add_flag("--log", options->log, "Print one line per request on stderr");
   auto* token = sub->add_option("--token", options->token,
                                 "The secret every API call must carry (default: a random one per run, printed in the address)")

@@ -24,7 +24,8 @@ add_custom_target(cloudcurves_web_assets ALL
   VERBATIM)
 
 add_library(cloudcurves_server STATIC server.cpp access.cpp connection_guard.cpp request_body.cpp request_form.cpp
-  request_log.cpp request_params.cpp curve_store.cpp feature_jobs.cpp feature_backend.cpp assets.cpp ${assets_cpp})
+  request_log.cpp request_params.cpp curve_store.cpp feature_jobs.cpp feature_backend.cpp feature_progress.cpp
+  feature_drawing.cpp served_cloud.cpp cloud_opener.cpp assets.cpp ${assets_cpp})
 add_dependencies(cloudcurves_server cloudcurves_web_assets)
 target_include_directories(cloudcurves_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cloudcurves_server PUBLIC cloudcurves cloudcurves_app_common

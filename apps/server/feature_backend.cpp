@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "feature_jobs.h"
+#include "feature_progress.h"
 
 namespace cloudcurves::server {
 
@@ -29,8 +30,18 @@ class LibraryFeatureBackend : public FeatureBackend {
     if (cloud_.size() <= static_cast<std::size_t>(p.neighbours))
       throw Error("features: the cloud has " + std::to_string(cloud_.size()) + " points, fewer than neighbours + 1 = " +
                   std::to_string(p.neighbours + 1));
-    if (!pipeline_) pipeline_ = std::make_unique<FeaturePipeline>(cloud_, tree_);
-    pipeline_->field(estimate, [&](std::string_view stage, double f) { report(progress, stage, 0.8 * f); });
+    StageProgress estimates = estimate_progress();
+    bool estimated = false;  // false: the estimates were kept from the last job
+    const ProgressFn estimate_stage = [&](std::string_view stage, double f) {
+      estimated = true;
+      report(progress, stage, estimates(stage, f));
+    };
+    if (!pipeline_) {  // the points' cleaning, seconds at 200k points, reports nothing itself
+      estimate_stage("preparing", 0);
+      pipeline_ = std::make_unique<FeaturePipeline>(cloud_, tree_);
+      estimate_stage("preparing", 1);
+    }
+    pipeline_->field(estimate, estimate_stage);
     {
       auto kappa = std::make_shared<std::vector<float>>(pipeline_->curvature_per_point());
       std::lock_guard<std::mutex> lock(kappa_mutex_);
@@ -54,8 +65,9 @@ class LibraryFeatureBackend : public FeatureBackend {
       o.sigma = auto_sigma.sigma * p.sigma_factor;
       result.automatic_sigma = auto_sigma.sigma;
     }
+    StageProgress lines = lines_progress(estimated ? kEstimatesShare : 0.0);
     result.lines = pipeline_->extract(estimate, o, [&](std::string_view stage, double f) {
-      report(progress, stage, 0.8 + 0.2 * f);
+      report(progress, stage, lines(stage, f));
     });
     result.parameters = pipeline_->parameters(estimate, o, result.lines);
     result.sigma = result.lines.report.sigma;

@@ -104,7 +104,8 @@ void FeatureJobs::work() {
     auto progress = [this, &job](std::string_view stage, double fraction) {
       std::lock_guard<std::mutex> lock(mutex_);
       job->snap.stage = std::string(stage);
-      job->snap.progress = std::min(1.0, std::max(0.0, fraction));
+      // One fraction for the whole job that never goes back, whatever the backend reports.
+      job->snap.progress = std::max(job->snap.progress, std::min(1.0, std::max(0.0, fraction)));
     };
     JobState state = JobState::done;
     std::string error;

@@ -58,7 +58,7 @@ bool has_body(const httplib::Request& req) {
          (req.has_header("Content-Length") && req.get_header_value("Content-Length") != "0");
 }
 
-void check_form(const httplib::Request& req) {
+void check_form(const httplib::Request& req, std::string_view body_type) {
   const std::string& m = req.method;
   if (m != "GET" && m != "HEAD" && m != "POST" && m != "PUT" && m != "DELETE")
     throw HttpError(405, "method " + m + " is not part of this API (GET, HEAD, POST, PUT, DELETE)");
@@ -79,8 +79,8 @@ void check_form(const httplib::Request& req) {
   }
   if (!req.has_header("Content-Length") && !req.has_header("Transfer-Encoding"))
     throw HttpError(411, "a body needs a Content-Length or chunks");
-  if (media_type(req.get_header_value("Content-Type")) != "application/json")
-    throw HttpError(415, "expected Content-Type: application/json");
+  if (media_type(req.get_header_value("Content-Type")) != body_type)
+    throw HttpError(415, "expected Content-Type: " + std::string(body_type));
   const std::string coding = lower(req.get_header_value("Content-Encoding"));
   if (!coding.empty() && coding != "identity") throw HttpError(415, "compressed bodies are not accepted");
 }

@@ -5,14 +5,16 @@
 // read a body nobody asked for whole, or leave it to be parsed as the next request.
 #include <httplib.h>
 
+#include <string>
 #include <string_view>
 
 namespace cloudcurves::server {
 
 // Throws HttpError: 405 another method, 400 a body where none is read, a malformed length or a
 // path or query that is not UTF-8, 411 POST/PUT without a length, 415 not JSON or compressed,
-// 501 a transfer coding other than chunked.
-void check_form(const httplib::Request& req);
+// 501 a transfer coding other than chunked. `body_type`: the media type a body must have (the
+// cloud upload's is application/octet-stream).
+void check_form(const httplib::Request& req, std::string_view body_type = "application/json");
 
 // Whether the request announces a body (Content-Length above 0, or a Transfer-Encoding).
 bool has_body(const httplib::Request& req);

@@ -1,6 +1,7 @@
 #pragma once
-// `cloudcurves serve`: an HTTP server over the library for one loaded cloud. It keeps the cloud,
-// its k-d tree and projection context in memory, serves the front end (assets.h) and a JSON API
+// `cloudcurves serve`: an HTTP server over the library for one loaded cloud at a time. It keeps the
+// cloud, its k-d tree and projection context in memory (served_cloud.h), opens another one on
+// request (a path or an upload: cloud_opener.h), serves the front end (assets.h) and a JSON API
 // (docs/web.md): cloud info and point buffers, projection of rays and camera clicks (method.md A.1-A.4),
 // curves drawn onto the cloud (method.md A.5-A.7), design save/load, export (OBJ, PLY, JSON, SVG, DXF)
 // and feature-line jobs (feature_jobs.h).
@@ -13,6 +14,7 @@
 // curves are drawn outside the store's lock, feature jobs on their own thread; only the embedded
 // assets and the API are reachable (no file is opened for a request).
 #include <cloudcurves/core/cloud.h>
+#include <cloudcurves/io/cloud_io.h>
 
 #include <memory>
 #include <string>
@@ -31,6 +33,8 @@ struct ServerOptions {
   std::size_t max_vertices = 4096;         // design vertices per curve
   std::size_t max_rays = 100000;           // rays or pixels per /api/project request
   std::size_t max_curve_nodes = 100000;    // nodes per drawn curve (DrawOptions::max_nodes)
+  std::size_t max_upload_bytes = std::size_t(2048) << 20;  // a cloud file sent to /api/cloud/upload
+  ReadOptions read;                        // how opened and uploaded clouds are read (`serve --strict`...)
   ConnectionLimits connections;            // threads, timeouts, connections per client
   std::string token;                       // what /api/ calls must carry; empty: a random one per run
   bool require_token = true;               // false: no token at all (`serve --no-token`)
@@ -58,10 +62,16 @@ class Server {
   // returns at once); in-flight requests finish.
   void stop();
 
+  // Replaces the curves by a design, as PUT /api/design does: `design_json` is a DESIGN.json
+  // (GET /api/design's answer, or the CLI's), `source` names it in messages. Returns the number
+  // of curves. Throws Error (naming `source` and the JSON pointer) for a design that cannot be
+  // read or drawn; the curves are then as before. For `serve --design` before listen().
+  std::size_t load_design(const std::string& design_json, const std::string& source);
+
   int port() const;
   std::string url() const;            // http://HOST:PORT/?token=TOKEN (no query without a token)
   const std::string& token() const;   // empty when none is required
-  const Cloud& cloud() const;
+  std::shared_ptr<const Cloud> cloud() const;  // the cloud served now (another may be opened)
 
  private:
   struct Impl;

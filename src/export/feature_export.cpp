@@ -5,6 +5,7 @@
 #include <cloudcurves/io/polyline_io.h>
 
 #include <filesystem>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "io/atomic_file.h"
@@ -51,6 +52,19 @@ nlohmann::json parameters_json(const FeatureParameters& p) {
 const char* layer_of(const FeatureLine& line) {
   if (line.type == FeatureType::ridge) return line.sharp ? "RIDGES_SHARP" : "RIDGES";
   return line.sharp ? "VALLEYS_SHARP" : "VALLEYS";
+}
+
+// One curve per line of 2 or more points, on its layer (layer_of), world coordinates.
+std::vector<ExportedCurve> dxf_curves_of(const Cloud& cloud, const FeatureLines& lines) {
+  std::vector<ExportedCurve> curves;
+  for (const auto& line : lines.lines) {
+    if (line.polyline.size() < 2) continue;
+    ExportedCurve c;
+    c.id = layer_of(line);
+    for (const Vec3d& p : line.polyline) c.points.push_back(cloud.origin + p);
+    curves.push_back(std::move(c));
+  }
+  return curves;
 }
 
 }  // namespace
@@ -120,17 +134,13 @@ void write_feature_lines(const std::string& folder, const Cloud& cloud, const Fe
     out.stream() << json;
     out.commit();
   }
-  if (options.dxf) {
-    std::vector<ExportedCurve> curves;
-    for (const auto& line : lines.lines) {
-      if (line.polyline.size() < 2) continue;
-      ExportedCurve c;
-      c.id = layer_of(line);
-      for (const Vec3d& p : line.polyline) c.points.push_back(cloud.origin + p);
-      curves.push_back(std::move(c));
-    }
-    write_curves((dir / "lines.dxf").string(), curves);
-  }
+  if (options.dxf) write_curves((dir / "lines.dxf").string(), dxf_curves_of(cloud, lines));
+}
+
+std::string feature_lines_dxf(const Cloud& cloud, const FeatureLines& lines) {
+  std::ostringstream out;
+  write_curves(out, "lines.dxf", dxf_curves_of(cloud, lines));
+  return out.str();
 }
 
 }  // namespace cloudcurves

@@ -128,7 +128,11 @@ ReadResult read_cloud(std::istream& in, CloudFormat format, const std::string& n
     case CloudFormat::pcd: result = io_detail::read_pcd(in, name, options); break;
   }
   result.report.format = format;
-  if (result.cloud.empty()) throw Error(name + ": the file holds no points");
+  if (result.cloud.empty())
+    throw Error(name + ": the file holds no points" +
+                (result.report.dropped_nonfinite > 0
+                     ? " (all " + std::to_string(result.report.dropped_nonfinite) + " had NaN or infinite coordinates)"
+                     : std::string()));
   return result;
 }
 

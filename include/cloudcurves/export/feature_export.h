@@ -28,4 +28,8 @@ void write_feature_lines(const std::string& folder, const Cloud& cloud, const Fe
 // The JSON document of lines.json, as text (2-space indent); `parameters` null: no "parameters".
 std::string feature_lines_json(const Cloud& cloud, const FeatureLines& lines, const FeatureParameters* parameters = nullptr);
 
+// The text of lines.dxf (the same bytes write_feature_lines writes with options.dxf). Throws Error
+// when there is no line of 2 or more points (a DXF with nothing in it).
+std::string feature_lines_dxf(const Cloud& cloud, const FeatureLines& lines);
+
 }  // namespace cloudcurves
