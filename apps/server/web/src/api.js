@@ -5,10 +5,24 @@
 // carries it, as a header (exports are fetched too, so downloads carry it the same way).
 const TOKEN = new URLSearchParams(location.search).get('token');
 
+// The cloud this page shows (GET /api/info's cloud_id): sent with every call, so that once the
+// server has opened another cloud it refuses (409) what this page meant for the old one.
+let cloudId = null;
+export function setCloudId(id) {
+  cloudId = id;
+}
+
+// The headers every call carries.
+export function authHeaders() {
+  const headers = {};
+  if (TOKEN) headers.Authorization = `Bearer ${TOKEN}`;
+  if (cloudId !== null && cloudId !== undefined) headers['X-Cloud-Id'] = String(cloudId);
+  return headers;
+}
+
 // fetch with the token.
 export function request(url, init = {}) {
-  const headers = { ...(init.headers || {}) };
-  if (TOKEN) headers.Authorization = `Bearer ${TOKEN}`;
+  const headers = { ...(init.headers || {}), ...authHeaders() };
   return fetch(url, { ...init, headers });
 }
 

@@ -1,9 +1,16 @@
 // The feature-line panel (method.md Part B): parameters -> POST /api/features starts a job (the newest
 // replaces the one running) -> its progress is polled -> its ridge and valley lines are drawn.
 // Servers built without Part B answer 501, and the panel says so and stays disabled.
+// Number fields send their value when the edit is finished (Enter, leaving the field, or a pause
+// in typing), so typing "15" never starts a job with M = 1; the slider sends its latest value.
+// On load the panel shows the server's latest finished job: its lines and its parameters.
 import { api, ApiError } from './api.js';
+import { initFeatureFiles } from './feature_files.js';
 
 const $ = (id) => document.getElementById(id);
+
+const TYPING_PAUSE_MS = 700;  // a number field commits after this long without a keystroke
+const SLIDER_DELAY_MS = 150;  // the slider: latest value wins, a job at most this often
 
 // The slider is log2 of a factor on the automatic threshold, so it needs no units.
 const sigmaFactor = () => 2 ** Number($('sigma').value);
@@ -13,52 +20,77 @@ function showSigma() {
   $('sigma-value').textContent = `auto ×${sigmaFactor().toFixed(2)}${used}`;
 }
 
+const paramsOf = () => {
+  // local growth, or the paper's slabs along the ticked world axes
+  const axes = $('axis-local').checked ? 'local' : ['x', 'y', 'z'].filter((a) => $(`axis-${a}`).checked);
+  return {
+    sigma_factor: sigmaFactor(),
+    neighbours: Math.round(Number($('neighbours').value)),
+    slice_spacings: Number($('slice').value),
+    axes,
+  };
+};
+
+// A job's parameters (GET /api/features/jobs/N's params) back into the controls.
+function showParams(p) {
+  if (p.sigma_factor !== undefined) $('sigma').value = Math.log2(p.sigma_factor);
+  if (p.neighbours !== undefined) $('neighbours').value = p.neighbours;
+  if (p.slice_spacings !== undefined) $('slice').value = p.slice_spacings;
+  if (p.axes !== undefined) {
+    const local = p.axes === 'local';
+    $('axis-local').checked = local;
+    for (const a of ['x', 'y', 'z']) $(`axis-${a}`).checked = !local && p.axes.includes(a);
+  }
+}
+
 export async function initFeatures({ viewer, status, reportError, onLines = () => {} }) {
   const fieldset = $('features-controls');
-  try {
-    const info = await api('GET', '/api/features');
-    const d = info.defaults || {};
-    if (d.sigma_factor !== undefined) $('sigma').value = Math.log2(d.sigma_factor);
-    if (d.neighbours !== undefined) $('neighbours').value = d.neighbours;
-    if (d.slice_spacings !== undefined) $('slice').value = d.slice_spacings;
+  const files = initFeatureFiles({ status, reportError });
+  let current = 0;  // the job whose answers are shown; older jobs' answers are dropped
+  let lastLines = null;
+  let sentKey = '';  // the parameters of the last job started or shown, to send each edit once
+  let defaults = {};
+  let sliderTimer = 0;
+
+  function showJob(s) {
+    const ridges = s.lines.filter((l) => l.kind === 'ridge').length;
+    $('features-progress').value = 1;
+    $('features-status').textContent =
+      `${ridges} ridge and ${s.lines.length - ridges} valley lines in ${s.seconds.toFixed(1)} s`;
+    usedSigma = s.sigma;
     showSigma();
-  } catch (e) {
-    fieldset.disabled = true;
-    const notice = $('features-unavailable');
-    notice.hidden = false;
-    notice.textContent = e instanceof ApiError && e.status === 501
-      ? `Not available: ${e.message}.` : `Feature lines unavailable: ${e.message}`;
-    return { available: false };
+    lastLines = s.lines;
+    viewer.setFeatureLines($('features-show').checked ? s.lines : null);
+    files.jobDone(s);
+    onLines();
   }
 
-  let current = 0;  // the job whose answers are shown; older jobs' answers are dropped
-  let timer = 0;
-
-  const paramsOf = () => {
-    // local growth, or the paper's slabs along the ticked world axes
-    const axes = $('axis-local').checked ? 'local' : ['x', 'y', 'z'].filter((a) => $(`axis-${a}`).checked);
-    return {
-      sigma_factor: sigmaFactor(),
-      neighbours: Math.round(Number($('neighbours').value)),
-      slice_spacings: Number($('slice').value),
-      axes,
-    };
-  };
-
-  async function run() {
+  async function run({ force = false } = {}) {
+    for (const id of ['neighbours', 'slice']) {
+      const input = $(id);
+      if (!input.checkValidity()) {
+        $('features-status').textContent = `${input.labels[0].textContent.trim()}: ${input.validationMessage}`;
+        return;
+      }
+    }
     const params = paramsOf();
     if (params.axes.length === 0) {
       $('features-status').textContent = 'choose at least one axis';
       return;
     }
+    const key = JSON.stringify(params);
+    if (!force && key === sentKey) return;  // this edit was sent already (a pause, then Enter)
+    sentKey = key;
     let job;
     try {
       job = (await api('POST', '/api/features', params)).job;
     } catch (e) {
+      sentKey = '';
       reportError(e, 'feature lines');
       return;
     }
     current = job;
+    let shown = 0;  // the bar only moves forward within a job
     $('features-progress').value = 0;
     for (;;) {
       let s;
@@ -69,17 +101,11 @@ export async function initFeatures({ viewer, status, reportError, onLines = () =
         return;
       }
       if (job !== current) return;  // a newer job took over
-      $('features-progress').value = s.progress;
-      $('features-status').textContent = `${s.stage} ${Math.round(s.progress * 100)}% · ${s.seconds.toFixed(1)} s`;
+      shown = Math.max(shown, s.progress);
+      $('features-progress').value = shown;
+      $('features-status').textContent = `${s.stage} ${Math.round(shown * 100)}% · ${s.seconds.toFixed(1)} s`;
       if (s.state === 'done') {
-        const ridges = s.lines.filter((l) => l.kind === 'ridge').length;
-        $('features-status').textContent =
-          `${ridges} ridge and ${s.lines.length - ridges} valley lines in ${s.seconds.toFixed(1)} s`;
-        usedSigma = s.sigma;
-        showSigma();
-        viewer.setFeatureLines($('features-show').checked ? s.lines : null);
-        lastLines = s.lines;
-        onLines();
+        showJob(s);
         return;
       }
       if (s.state !== 'running') {
@@ -91,16 +117,79 @@ export async function initFeatures({ viewer, status, reportError, onLines = () =
     }
   }
 
-  let lastLines = null;
-  const schedule = () => {
+  const live = () => {
     usedSigma = null;
     showSigma();
-    if (!$('features-live').checked) return;
-    clearTimeout(timer);
-    timer = setTimeout(run, 250);
+    return $('features-live').checked;
   };
-  for (const id of ['sigma', 'neighbours', 'slice', 'axis-x', 'axis-y', 'axis-z']) $(id).addEventListener('input', schedule);
-  $('extract').addEventListener('click', run);
+  // Sliders and boxes: the latest value, soon.
+  const soon = () => {
+    if (!live()) return;
+    clearTimeout(sliderTimer);
+    sliderTimer = setTimeout(run, SLIDER_DELAY_MS);
+  };
+  $('sigma').addEventListener('input', soon);
+  for (const id of ['axis-local', 'axis-x', 'axis-y', 'axis-z']) $(id).addEventListener('change', soon);
+  // Number fields: when the edit is finished.
+  for (const id of ['neighbours', 'slice']) {
+    let pause = 0;
+    $(id).addEventListener('input', () => {
+      clearTimeout(pause);
+      if (live()) pause = setTimeout(run, TYPING_PAUSE_MS);
+    });
+    $(id).addEventListener('change', () => {
+      clearTimeout(pause);
+      if (live()) run();
+    });
+  }
+  $('extract').addEventListener('click', () => run({ force: true }));
   $('features-show').addEventListener('change', () => viewer.setFeatureLines($('features-show').checked ? lastLines : null));
-  return { available: true };
+
+  // The server's state for the cloud shown: defaults, and the latest finished job if any (a
+  // reload, or another tab's extraction).
+  async function restore() {
+    let info;
+    try {
+      info = await api('GET', '/api/features');
+    } catch (e) {
+      fieldset.disabled = true;
+      const notice = $('features-unavailable');
+      notice.hidden = false;
+      notice.textContent = e instanceof ApiError && e.status === 501
+        ? `Not available: ${e.message}.` : `Feature lines unavailable: ${e.message}`;
+      return false;
+    }
+    defaults = info.defaults || {};
+    showParams(defaults);
+    sentKey = '';
+    if (info.latest) {
+      try {
+        const s = await api('GET', `/api/features/jobs/${info.latest}`);
+        if (s.state === 'done') {
+          showParams(s.params);
+          sentKey = JSON.stringify(paramsOf());
+          current = s.id;
+          showJob(s);
+        }
+      } catch (e) {
+        reportError(e, 'feature lines');
+      }
+    }
+    showSigma();
+    return true;
+  }
+
+  // Another cloud: nothing of the old one's lines stays.
+  function reset() {
+    current = 0;
+    lastLines = null;
+    usedSigma = null;
+    viewer.setFeatureLines(null);
+    $('features-progress').value = 0;
+    $('features-status').textContent = '';
+    files.reset();
+  }
+
+  const available = await restore();
+  return { available, restore, reset };
 }

@@ -1,9 +1,10 @@
 // The page of `cloudcurves serve`: loads the cloud, lets the designer draw curves on it (clicks
 // are camera rays projected by the server, method.md A.4), tune them, export them, and keeps the design
 // in the server and in localStorage. See docs/web.md.
-import { api, ApiError, binary, LatestWins, request } from './api.js';
+import { api, ApiError, binary, LatestWins, request, setCloudId } from './api.js';
 import { Viewer, CURVE_COLOURS } from './viewer.js';
 import { initFeatures } from './features.js';
+import { initCloudOpen, askDiscard } from './cloud_open.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -16,7 +17,10 @@ const state = {
   selectedVertex: -1,
   shownPoints: 0,
   colourCount: 0,
+  unsaved: false,     // curves changed since the last Save design (or Load design)
 };
+let features = null;  // the feature panel (features.js)
+let opener = null;    // the Open cloud control (cloud_open.js)
 let viewer = null;
 let clickChain = Promise.resolve();
 let statusTimer = 0;
@@ -129,6 +133,7 @@ function applyResult(c, r) {
 
 function pushSync(c) {
   c.sync.push({ body: bodyOf(c) });
+  state.unsaved = true;
   persist();
 }
 
@@ -220,6 +225,7 @@ function deleteCurve(c) {
   viewer.removeCurve(c.id);
   if (state.activeId === c.id) state.activeId = state.curves.length ? state.curves[state.curves.length - 1].id : null;
   state.selectedVertex = -1;
+  state.unsaved = true;
   redrawAll();
   renderList();
   persist();
@@ -227,6 +233,7 @@ function deleteCurve(c) {
 
 // Replaces the page's curves by the server's (after a load or on start).
 function adopt(list) {
+  for (const c of state.curves) c.removed = true;  // answers still on their way are dropped
   for (const c of state.curves) viewer.removeCurve(c.id);
   state.curves = list.map((r) => makeCurve({ ...r, created: true }));
   state.activeId = state.curves.length ? state.curves[state.curves.length - 1].id : null;
@@ -456,6 +463,7 @@ async function saveDesign() {
     await Promise.all(state.curves.map((c) => c.sync.idle()));
     const design = await api('GET', '/api/design');
     download(new Blob([JSON.stringify(design, null, 1)], { type: 'application/json' }), 'design.json');
+    state.unsaved = false;
     status('saved design.json');
   } catch (e) {
     reportError(e, 'save');
@@ -474,6 +482,7 @@ async function loadDesign(text, name) {
     await Promise.all(state.curves.map((c) => c.sync.idle()));
     const r = await api('PUT', '/api/design', design);
     adopt(r.curves);
+    state.unsaved = false;
     status(`loaded ${r.curves.length} curve(s) from ${name}`);
   } catch (e) {
     reportError(e, name);
@@ -517,11 +526,11 @@ function fillDrawMenus(info) {
   $('degree').value = String(info.defaults.degree);
 }
 
-async function main() {
-  viewer = new Viewer($('canvas'));
-  const info = await api('GET', '/api/info');
+// The cloud the server serves now: its info, points, colourings and curves (on start, and after
+// another cloud was opened, here or in another tab).
+async function loadCloud(info) {
   state.info = info;
-  fillDrawMenus(info);
+  setCloudId(info.cloud_id);
   $('cloud-info').textContent = `${info.name} · ${info.points.toLocaleString()} points · spacing ${info.spacing.toPrecision(3)}`;
   document.title = `cloudcurves · ${info.name}`;
   status('loading points…', false, 0);
@@ -533,18 +542,67 @@ async function main() {
   $('points-shown').textContent = state.shownPoints < info.points
     ? `${state.shownPoints.toLocaleString()} of ${info.points.toLocaleString()} shown` : '';
   const sel = $('colour-by');
+  while (sel.options.length > 1) sel.remove(1);  // height stays
   if (info.colours) sel.add(new Option('scan colours', 'rgb'));
   for (const f of info.fields) sel.add(new Option(f, `field:${f}`));
   if (info.features && info.features.available && !info.fields.includes('curvature'))
     sel.add(new Option('curvature (after feature lines)', 'field:curvature'));
   status('', false);
+  await restoreCurves();
+  state.unsaved = state.curves.length > 0;  // not known to be in a file
+  renderList();
+}
 
+// Before another cloud replaces this one: the curves go with the old cloud, so unsaved ones are
+// saved first or discarded only when the designer says so.
+async function beforeOpen() {
+  await window.cloudcurves.idle();
+  const drawn = state.curves.filter((c) => c.vertices.length > 0).length;
+  if (!drawn || !state.unsaved) return true;
+  const answer = await askDiscard(drawn, state.info.name);
+  if (answer === 'save') await saveDesign();
+  return answer !== 'cancel';
+}
+
+async function switchCloud(info) {
+  state.info = null;  // no persist() now: this browser's copy of the old cloud's design stays
+  adopt([]);
+  features.reset();
+  await loadCloud(info);
+  await features.restore();
+}
+
+// Another tab may open another cloud: the page follows (its curves went with the old cloud).
+function watchCloud() {
+  setInterval(async () => {
+    if (opener.busy || document.hidden) return;
+    try {
+      const info = await api('GET', '/api/info');
+      if (info.cloud_id !== state.info.cloud_id) {
+        status(`the server opened ${info.name}`, false, 6000);
+        await switchCloud(info);
+      }
+    } catch (e) {
+      // the server stopped: the next call says so
+    }
+  }, 3000);
+}
+
+async function main() {
+  viewer = new Viewer($('canvas'));
+  const info = await api('GET', '/api/info');
+  fillDrawMenus(info);
   installPointer($('canvas'));
   installKeys();
   installControls();
-  await restoreCurves();
-  renderList();
-  await initFeatures({ viewer, status, reportError, onLines: featuresUpdated });
+  await loadCloud(info);
+  features = await initFeatures({ viewer, status, reportError, onLines: featuresUpdated });
+  opener = initCloudOpen({
+    status,
+    beforeOpen,
+    onOpened: async () => switchCloud(await api('GET', '/api/info')),
+  });
+  watchCloud();
 
   window.cloudcurves.ready = true;
   document.body.dataset.ready = 'true';
