@@ -111,7 +111,7 @@ export function askDiscard(count, cloudName) {
   const dialog = $('discard-dialog');
   $('discard-text').textContent =
     `Opening another cloud discards the ${count} curve${count === 1 ? '' : 's'} drawn on ${cloudName}, ` +
-    'which have changed since the last Save design.';
+    `which ${count === 1 ? 'has' : 'have'} changed since the last Save design.`;
   return new Promise((resolve) => {
     const done = (answer) => {
       dialog.close();

@@ -154,12 +154,18 @@ test('the lithic drawing in the page and the files of `cloudcurves features`', a
   assert.match(svg, /<g id="scale-bar"[\s\S]*<text[^>]*>\d+(\.\d+)? mm<\/text>/, 'no scale bar in mm');
   assert.match(svg, /class="outline"/);
   assert.doesNotMatch(svg, /stroke="#(1f5fc8|d62728)"/, 'lithic lines are black');
-  // Each path VIEW-lineK draws the job's lines[K]: none beyond them, and every line is in a view
-  // unless it lies on the rim (left to the outline) or is hidden from both faces.
-  const drawn = new Set([...svg.matchAll(/id="(?:front|back)-line(\d+)"/g)].map((m) => Number(m[1])));
-  assert.ok(Math.max(...drawn) < job.lines.length, 'a path for a line the job does not have');
-  console.log(`illustration.svg: ${drawn.size} of the job's ${job.lines.length} lines drawn in front and back`);
-  assert.ok(drawn.size >= 0.8 * job.lines.length, `only ${drawn.size} of ${job.lines.length} lines drawn`);
+  // Each path VIEW-lineK draws the job's lines[K]: none beyond them. The faces leave out the lines
+  // along the rim (the outline draws them); with the profiles every line but a few specks is in
+  // some view (on this stone 90 to 92 of 93 at M 15 to 30).
+  const linesIn = (text) => new Set([...text.matchAll(/id="(?:front|back|left|right)-line(\d+)"/g)].map((m) => Number(m[1])));
+  const faces = linesIn(svg);
+  assert.ok(Math.max(...faces) < job.lines.length, 'a path for a line the job does not have');
+  const res = await call('api/features/illustration.svg?views=front,back,left,right');
+  assert.equal(res.headers.get('x-feature-lines'), String(job.lines.length));
+  const all = linesIn(await res.text());
+  console.log(`illustration.svg: ${faces.size} of the job's ${job.lines.length} lines in front and back, ${all.size} with the profiles`);
+  assert.ok(Math.max(...all) < job.lines.length, 'a path for a line the job does not have');
+  assert.ok(all.size >= 0.95 * job.lines.length, `only ${all.size} of ${job.lines.length} lines drawn in the four views`);
 
   // The analysis style with a profile: coloured lines over shading.
   await page.locator('#drawing-style').selectOption('analysis');
