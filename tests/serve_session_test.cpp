@@ -300,3 +300,53 @@ TEST_F(ServeSession, ADesignIsLoadedBeforeListening) {
   EXPECT_EQ(curves["curves"][0]["id"], "topline");
   EXPECT_EQ(curves["curves"][0]["status"], "complete");
 }
+
+namespace {
+
+// Runs until cancelled (at most 30 s).
+struct UntilCancelled : srv::FeatureBackend {
+  srv::FeatureResult extract(const srv::FeatureParams&, const cloudcurves::ProgressFn& progress,
+                             const std::atomic<bool>& cancelled) override {
+    progress("stage", 0.5);
+    for (int i = 0; i < 3000 && !cancelled; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return {};
+  }
+};
+
+}  // namespace
+
+TEST_F(ServeSession, RequestsDuringAnOpenFinishOnTheCloudTheyStartedWith) {
+  srv::ServerOptions o;
+  o.features = [](const cloudcurves::Cloud&, const cloudcurves::KdTree&) { return std::make_unique<UntilCancelled>(); };
+  start(o);
+  // A job runs on the first cloud when it goes: it is cancelled with it, nothing waits for 30 s.
+  ASSERT_EQ(post("/api/features", "{}")->status, 202);
+  const std::string path = dir.write("second.xyz", small_grid());
+  std::atomic<bool> done{false};
+  std::atomic<int> answers{0}, wrong{0};
+  std::vector<std::thread> readers;
+  for (int t = 0; t < 4; ++t)
+    readers.emplace_back([&] {
+      httplib::Client c = client();
+      while (!done) {
+        auto r = c.Get("/api/points");
+        if (!r || r->status != 200) {
+          ++wrong;
+          continue;
+        }
+        // Each answer is one whole cloud: the first (id 1, the plane) or an opened grid.
+        const bool plane = r->get_header_value("X-Cloud-Id") == "1";
+        wrong += r->body.size() != 12u * (plane ? 101 * 101 : 600);
+        ++answers;
+      }
+    });
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(open_path(path)["state"], "done") << k;
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  done = true;
+  for (auto& t : readers) t.join();
+  EXPECT_EQ(wrong, 0);
+  EXPECT_GT(answers, 0);
+  EXPECT_LT(seconds, 25) << "an open waited for the old cloud's feature job";  // "does not hang", not a timing
+  EXPECT_EQ(body(client().Get("/api/info"))["cloud_id"], 4);
+}

@@ -16,11 +16,13 @@ struct Stopping {};
 }  // namespace
 
 double open_progress(std::string_view stage, double fraction) {
-  // (start, share) of each stage; the reader's own stage names all count as reading.
+  // (start, share) of each stage; the reader's own stage names all count as reading. A 1M-point
+  // cloud on the busy 2-core build machine: binary PLY read 0.25 s, indexed 1.0 s, context 1.1 s;
+  // XYZ read 1.1 s, 0.8 s, 1.4 s.
   fraction = std::clamp(fraction, 0.0, 1.0);
-  if (stage == "indexing") return 0.70 + 0.12 * fraction;
-  if (stage == "projection context") return 0.82 + 0.18 * fraction;
-  return 0.70 * fraction;
+  if (stage == "indexing") return 0.35 + 0.25 * fraction;
+  if (stage == "projection context") return 0.60 + 0.40 * fraction;
+  return 0.35 * fraction;
 }
 
 struct CloudOpener::Job {

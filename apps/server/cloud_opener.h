@@ -68,8 +68,8 @@ class CloudOpener {
   std::thread worker_;
 };
 
-// Stage weights of opening a cloud, measured on a 1M-point PLY (docs/web.md): reading, indexing,
-// building the projection context. Maps (stage, fraction) onto 0..1.
+// Stage weights of opening a cloud, measured on a 1M-point cloud (docs/web.md): reading, indexing,
+// building the projection context. Maps (stage, fraction of that stage) onto 0..1.
 double open_progress(std::string_view stage, double fraction);
 
 }  // namespace cloudcurves::server

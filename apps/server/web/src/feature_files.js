@@ -69,6 +69,10 @@ export function initFeatureFiles({ status }) {
   }
 
   $('drawing-preview').addEventListener('click', preview);
+  // The preview is small in the panel: a click shows it full size in a tab of its own.
+  $('drawing-preview-img').addEventListener('click', () => {
+    if (previewUrl) window.open(previewUrl, '_blank');
+  });
   $('drawing-svg').addEventListener('click', () => download(drawingUrl(), 'illustration.svg'));
   $('lines-json').addEventListener('click', () => download('/api/features/lines.json', 'lines.json'));
   $('lines-dxf').addEventListener('click', () => download('/api/features/lines.dxf', 'lines.dxf'));
