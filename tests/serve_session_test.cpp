@@ -218,6 +218,10 @@ TEST(ServeProgress, StagesMapOntoOneFractionThatNeverDecreases) {
     last = l.value();
   }
   EXPECT_DOUBLE_EQ(last, 1);
+  srv::StageProgress later = srv::estimate_progress(false);  // no preparation after the first job
+  EXPECT_GT(later("neighbours", 0.5), 0);
+  EXPECT_LT(later.value(), e.value());
+  EXPECT_DOUBLE_EQ(later("curvature", 1), srv::kEstimatesShare);
   EXPECT_DOUBLE_EQ(srv::lines_progress(0).value(), 0);  // estimates reused: the lines are the whole job
 }
 

@@ -30,7 +30,7 @@ class LibraryFeatureBackend : public FeatureBackend {
     if (cloud_.size() <= static_cast<std::size_t>(p.neighbours))
       throw Error("features: the cloud has " + std::to_string(cloud_.size()) + " points, fewer than neighbours + 1 = " +
                   std::to_string(p.neighbours + 1));
-    StageProgress estimates = estimate_progress();
+    StageProgress estimates = estimate_progress(/*with_preparation=*/!pipeline_);
     bool estimated = false;  // false: the estimates were kept from the last job
     const ProgressFn estimate_stage = [&](std::string_view stage, double f) {
       estimated = true;

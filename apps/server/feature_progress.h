@@ -32,9 +32,9 @@ class StageProgress {
 
 // A feature job's two parts, with the stages' costs measured on the 200k-point sample last
 // (docs/web.md): the first job's preparation of the points (FeaturePipeline's cleaning, reported as
-// "preparing") and the per-point estimates (FeaturePipeline::field) map onto [0, 0.65], the lines
+// "preparing"; later jobs skip it: with_preparation false) and the per-point estimates (FeaturePipeline::field) map onto [0, 0.65], the lines
 // (FeaturePipeline::extract) onto [lines_from, 1]: 0.65 after estimates, 0 when they were reused.
-StageProgress estimate_progress();
+StageProgress estimate_progress(bool with_preparation = true);
 StageProgress lines_progress(double lines_from);
 inline constexpr double kEstimatesShare = 0.65;
 
