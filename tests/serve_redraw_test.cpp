@@ -52,9 +52,9 @@ void edit(Design& d, Rng& rng) {
   }
 }
 
-// What a drawing answer says about the drawing (not its id, revision or time).
+// What a drawing answer says about the drawing (not its id, its name (by default the id), revision or time).
 json drawing_of(json c) {
-  for (const char* key : {"id", "revision", "seconds"}) c.erase(key);
+  for (const char* key : {"id", "name", "revision", "seconds"}) c.erase(key);
   return c;
 }
 
