@@ -21,7 +21,7 @@ after(stopSession);
 
 // What an answer says about the drawing (not which curve, which revision or how long it took).
 function drawing(c) {
-  const { id: _id, revision: _r, seconds: _s, ...rest } = c;
+  const { id: _id, name: _n, revision: _r, seconds: _s, ...rest } = c;  // the name is by default the id
   return rest;
 }
 
