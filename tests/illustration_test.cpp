@@ -6,6 +6,8 @@
 #include <cloudcurves/export/curves.h>
 #include <cloudcurves/export/illustration.h>
 #include "support/analytic.h"
+#include <cloudcurves/sample/shoe_last.h>
+#include <cloudcurves/sample/shoe_last_style.h>
 #include <cloudcurves/sample/stone_tool.h>
 #include <gtest/gtest.h>
 #include <zlib.h>
@@ -19,6 +21,7 @@
 #include <limits>
 #include <map>
 #include <stdexcept>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -993,4 +996,65 @@ TEST(IllustrationScale, FullSizeForToolsInMillimetresElseAPrintableOneTwoFive) {
     EXPECT_LE(printed, 250 + 1e-9) << length;
   }
   EXPECT_THROW(automatic_scale(0, "mm"), Error);
+}
+
+// ---- the curve preview's background: the cloud's outline, not its points ----
+
+TEST(CurvePreview, TheCloudIsAnOutlineBehindTheCurvesAndTheFileStaysSmall) {
+  const sample::ShoeLast& last = sample::shoe_last();
+  sample::SampleOptions so;
+  so.points = 200000;
+  const Cloud cloud = sample::sample_shoe_last(last, so);
+  std::vector<ExportedCurve> curves;
+  for (const sample::StyleLine& l : sample::shoe_last_style_lines(last)) {
+    ExportedCurve c;
+    c.id = l.name;
+    c.points = l.points;
+    curves.push_back(c);
+  }
+  CurveExportOptions options;
+  options.background = &cloud;
+  std::ostringstream out;
+  write_curves(out, "c.svg", curves, options);
+  const std::string svg = out.str();
+  EXPECT_LT(svg.size(), 150000u);  // the dots were 1.2 MB
+  Node root;
+  ASSERT_NO_THROW(root = parse(svg));
+  EXPECT_EQ(root.name, "svg");
+  std::size_t polylines = 0;
+  visit(root, [&](const Node& n, const Node*) { polylines += n.name == "polyline"; });
+  EXPECT_EQ(polylines, curves.size());
+  // The outline spans the cloud's side view (x across, z up: y is the thinnest axis): its box is
+  // the cloud's, to a pixel or two; it is one closed loop.
+  const Node* path = find_id(root, "cloud-outline");
+  ASSERT_NE(path, nullptr);
+  const std::vector<SubPath> loops = parse_path(path->attr("d"));
+  ASSERT_EQ(loops.size(), 1u);
+  EXPECT_TRUE(loops[0].closed);
+  Vec2d lo = Vec2d::Constant(1e300), hi = Vec2d::Constant(-1e300);
+  for (const Vec2d& p : loops[0].points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const Box3d box = bounding_box(cloud);
+  const double scale = (std::stod(root.attr("width")) - 40) / box.extent().x();
+  EXPECT_NEAR(hi.x() - lo.x(), box.extent().x() * scale, 5);  // the raster's cell: half a mm
+  EXPECT_NEAR(hi.y() - lo.y(), box.extent().z() * scale, 5);
+  EXPECT_NEAR(lo.x(), 20, 2);
+  // Every point of every curve is inside the outline (even-odd rule on the loop), as they lie on
+  // the surface.
+  auto inside = [&](const Vec2d& q) {
+    bool in = false;
+    const auto& P = loops[0].points;
+    for (std::size_t i = 0, j = P.size() - 1; i < P.size(); j = i++)
+      if ((P[i].y() > q.y()) != (P[j].y() > q.y()) &&
+          q.x() < (P[j].x() - P[i].x()) * (q.y() - P[i].y()) / (P[j].y() - P[i].y()) + P[i].x())
+        in = !in;
+    return in;
+  };
+  const double height = std::stod(root.attr("height"));
+  for (const ExportedCurve& c : curves)
+    for (const Vec3d& p : c.points) {
+      const Vec2d q((p.x() - box.min.x()) * scale + 20, height - 20 - (p.z() - box.min.z()) * scale);
+      // Points on the rim may sit on the outline: test a pixel towards the middle.
+      const Vec2d towards = q + (Vec2d(500, height / 2) - q).normalized() * 1.5;
+      EXPECT_TRUE(inside(towards)) << c.id << " " << p.transpose();
+    }
 }

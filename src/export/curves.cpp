@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "export/illustration_internal.h"
 #include "export/svg_support.h"
 #include "io/atomic_file.h"
 
@@ -101,6 +102,44 @@ SvgView make_view(const std::vector<ExportedCurve>& curves, const CurveExportOpt
   return v;
 }
 
+// The cloud's silhouette in the view: its points (at most svg_max_points, evenly strided) marked on
+// a raster of about 4 points a cell, closed by two cells, traced and simplified to a quarter pixel
+// (illustration_outline.cpp), drawn as one light filled path: a few kB where the dots were 1 MB.
+void write_silhouette(std::ostream& out, const Cloud& cloud, const SvgView& v, const CurveExportOptions& options) {
+  using illustration_detail::Grid;
+  using illustration_detail::Vec2d;
+  const std::size_t n = cloud.size(), shown = std::max<std::size_t>(1, std::min(n, options.svg_max_points));
+  const double span_a = (v.width - 40) / v.scale, span_u = (v.height - 40) / v.scale;
+  const double cell = std::max({span_a / 500, std::sqrt(4 * span_a * std::max(span_u, span_a / 100) / shown), 1e-12});
+  const double closing = 2;  // cells
+  Grid grid;
+  const int pad = static_cast<int>(closing) + 5;
+  grid.cell = cell;
+  grid.x0 = v.min_a - pad * cell;
+  grid.y0 = v.min_u - pad * cell;
+  grid.nx = static_cast<int>(std::ceil(span_a / cell)) + 2 * pad + 1;
+  grid.ny = static_cast<int>(std::ceil(span_u / cell)) + 2 * pad + 1;
+  std::vector<std::uint8_t> occupied(grid.size(), 0);
+  for (std::size_t s = 0; s < shown; ++s) {
+    const Vec3d p = cloud.world(s * n / shown);
+    int i = 0, j = 0;
+    if (grid.node(Vec2d(p[v.across], p[v.up]), i, j)) occupied[grid.at(i, j)] = 1;
+  }
+  const auto mask = illustration_detail::close_mask(occupied, grid.nx, grid.ny, closing);
+  const auto loops = illustration_detail::trace_outline(mask, grid, 0.01, cell, 0.25 / v.scale);
+  if (loops.empty()) return;
+  out << "<path id=\"cloud-outline\" fill=\"#ebebeb\" stroke=\"#9a9a9a\" stroke-width=\"1\" fill-rule=\"evenodd\" d=\"";
+  for (const auto& loop : loops) {
+    for (std::size_t k = 0; k < loop.points.size(); ++k) {
+      const Vec2d& q = loop.points[k];
+      out << (k == 0 ? "M" : "L") << export_detail::fixed((q.x() - v.min_a) * v.scale + 20, 1) << ' '
+          << export_detail::fixed(v.height - 20 - (q.y() - v.min_u) * v.scale, 1);
+    }
+    out << 'Z';
+  }
+  out << "\"><title>outline of the cloud (" << n << " points)</title></path>\n";
+}
+
 void write_svg(std::ostream& out, const std::vector<ExportedCurve>& curves, const CurveExportOptions& options) {
   const SvgView v = make_view(curves, options);
   char buf[128];
@@ -110,18 +149,7 @@ void write_svg(std::ostream& out, const std::vector<ExportedCurve>& curves, cons
   out << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   const char* axes = "xyz";
   out << "<!-- view: " << axes[v.across] << " across, " << axes[v.up] << " up; 1 unit = " << v.scale << " px -->\n";
-  if (options.background != nullptr && !options.background->empty()) {
-    const Cloud& cloud = *options.background;
-    const std::size_t n = cloud.size();
-    const std::size_t shown = std::min(n, options.svg_max_points);
-    out << "<g fill=\"#b8b8b8\" stroke=\"none\">\n";
-    for (std::size_t s = 0; s < shown; ++s) {
-      const Vec3d p = cloud.world(s * n / shown);
-      std::snprintf(buf, sizeof buf, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"0.8\"/>\n", v.x(p), v.y(p));
-      out << buf;
-    }
-    out << "</g>\n";
-  }
+  if (options.background != nullptr && !options.background->empty()) write_silhouette(out, *options.background, v, options);
   static const char* colours[] = {"#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
   for (std::size_t c = 0; c < curves.size(); ++c) {
     out << "<polyline fill=\"none\" stroke=\"" << colours[c % 6] << "\" stroke-width=\"2\" points=\"";

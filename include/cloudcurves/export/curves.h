@@ -21,10 +21,10 @@ struct ExportedCurve {
 };
 
 struct CurveExportOptions {
-  // SVG: draw these points lightly behind the curves (at most svg_max_points of them, evenly
-  // strided); nullptr draws the curves alone.
+  // SVG: draw the silhouette of these points in the view, lightly filled, behind the curves (from
+  // at most svg_max_points of them, evenly strided); nullptr draws the curves alone.
   const Cloud* background = nullptr;
-  std::size_t svg_max_points = 30000;
+  std::size_t svg_max_points = 400000;
   int svg_width = 1000;          // pixels; the height follows the view's aspect
   // JSON: extra members copied into the top-level object (e.g. the parameters used).
   std::string json_extra;        // a JSON object as text, or empty
