@@ -1,4 +1,5 @@
 // The command-line program end to end: exit codes, output, no partial files.
+#include <cloudcurves/core/cloud.h>
 #include <cloudcurves/io/cloud_io.h>
 #include <cloudcurves/io/polyline_io.h>
 #include <gtest/gtest.h>
@@ -154,6 +155,42 @@ TEST_F(Cli, SampleStoneFamiliesAndTheirExactRidges) {
   EXPECT_EQ(run_cli("sample last --ridges " + path("r.obj") + " -o " + path("x.ply")).code, 2);
   EXPECT_EQ(run_cli("sample stone --family blade -o " + path("x.ply")).code, 2);
   EXPECT_EQ(run_cli("sample stone --noise-model laplace -o " + path("x.ply")).code, 2);
+}
+
+TEST_F(Cli, SampleLastSidesMeasurementsAndItsStyleLinesAsADesign) {
+  // --side left is the mirror image in y; --heel-height raises the heel seat.
+  ASSERT_EQ(run_cli("-q sample last -n 20000 -o " + path("right.ply")).code, 0);
+  ASSERT_EQ(run_cli("-q sample last --side left -n 20000 -o " + path("left.ply")).code, 0);
+  const auto right = cloudcurves::bounding_box(cloudcurves::read_cloud(path("right.ply")).cloud);
+  const auto left = cloudcurves::bounding_box(cloudcurves::read_cloud(path("left.ply")).cloud);
+  EXPECT_NEAR(left.min.y(), -right.max.y(), 0.3);
+  EXPECT_NEAR(left.max.y(), -right.min.y(), 0.3);
+  EXPECT_NEAR(left.min.z(), right.min.z(), 0.05);
+  EXPECT_NEAR(right.extent().x(), 270, 0.5);
+  ASSERT_EQ(run_cli("-q sample last --length 300 --ball-width 110 -n 20000 -o " + path("big.ply")).code, 0);
+  const auto big = cloudcurves::bounding_box(cloudcurves::read_cloud(path("big.ply")).cloud);
+  EXPECT_NEAR(big.extent().x(), 300, 0.5);
+  EXPECT_NEAR(big.extent().y(), 110, 4);
+  // --design writes the five style lines, and `draw` draws each of them onto the cloud.
+  CliRun r = run_cli("sample last -n 20000 --design " + path("style.json") + " -o " + path("last.ply"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("wrote 5 style lines"), std::string::npos) << r.out;
+  r = run_cli("draw " + path("last.ply") + " --design " + path("style.json") + " -o " + path("curves.json"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("drew 5 curve(s)"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("missed"), std::string::npos) << r.out;
+  std::ifstream in(path("curves.json"));
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  for (const char* id : {"topline", "vamp", "quarter_lateral", "quarter_medial", "featherline"})
+    EXPECT_NE(text.find(std::string("\"") + id + "\""), std::string::npos) << id;
+  // Options of SHAPE last elsewhere, impossible measurements and a design that is not JSON are refused.
+  EXPECT_EQ(run_cli("sample patch --side left -o " + path("x.ply")).code, 2);
+  EXPECT_EQ(run_cli("sample stone --design " + path("d.json") + " -o " + path("x.ply")).code, 2);
+  r = run_cli("sample last --heel-height 60 -o " + path("x.ply"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("heel_height"), std::string::npos) << r.out;
+  EXPECT_EQ(run_cli("sample last --design " + path("d.txt") + " -o " + path("x.ply")).code, 2);
+  EXPECT_EQ(run_cli("sample last --side middle -o " + path("x.ply")).code, 2);
 }
 
 namespace {

@@ -36,7 +36,7 @@ let first;  // the first curve's id
 
 test('three clicks on the cloud draw a curve that lies on it', async () => {
   await page.locator('#gamma').fill('0');  // plain projections first: every node on the cloud
-  for (const x of [-70, 10, 90]) await clickWorld(page, frontPoint(x, 30 + x / 10));
+  for (const x of [-70, 10, 90]) await clickWorld(page, frontPoint(x, 25 - x / 5));  // down the side, heel to toe
   const { curves } = await get('/api/curves');
   assert.equal(curves.length, 1);
   const c = curves[0];
