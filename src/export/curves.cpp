@@ -103,14 +103,17 @@ SvgView make_view(const std::vector<ExportedCurve>& curves, const CurveExportOpt
 }
 
 // The cloud's silhouette in the view: its points (at most svg_max_points, evenly strided) marked on
-// a raster of about 4 points a cell, closed by two cells, traced and simplified to a quarter pixel
+// a raster of about 4 points a cell, closed by two cells, traced, smoothed over two cells and
+// simplified to a quarter pixel
 // (illustration_outline.cpp), drawn as one light filled path: a few kB where the dots were 1 MB.
 void write_silhouette(std::ostream& out, const Cloud& cloud, const SvgView& v, const CurveExportOptions& options) {
   using illustration_detail::Grid;
   using illustration_detail::Vec2d;
   const std::size_t n = cloud.size(), shown = std::max<std::size_t>(1, std::min(n, options.svg_max_points));
   const double span_a = (v.width - 40) / v.scale, span_u = (v.height - 40) / v.scale;
-  const double cell = std::max({span_a / 500, std::sqrt(4 * span_a * std::max(span_u, span_a / 100) / shown), 1e-12});
+  // At most about 1000 cells along the longer side (a tall cloud's raster stays small).
+  const double cell = std::max({span_a / 500, std::max(span_a, span_u) / 1000,
+                                std::sqrt(4 * span_a * std::max(span_u, span_a / 100) / shown), 1e-12});
   const double closing = 2;  // cells
   Grid grid;
   const int pad = static_cast<int>(closing) + 5;
@@ -126,7 +129,7 @@ void write_silhouette(std::ostream& out, const Cloud& cloud, const SvgView& v, c
     if (grid.node(Vec2d(p[v.across], p[v.up]), i, j)) occupied[grid.at(i, j)] = 1;
   }
   const auto mask = illustration_detail::close_mask(occupied, grid.nx, grid.ny, closing);
-  const auto loops = illustration_detail::trace_outline(mask, grid, 0.01, cell, 0.25 / v.scale);
+  const auto loops = illustration_detail::trace_outline(mask, grid, 0.01, 2 * cell, 0.25 / v.scale);
   if (loops.empty()) return;
   out << "<path id=\"cloud-outline\" fill=\"#ebebeb\" stroke=\"#9a9a9a\" stroke-width=\"1\" fill-rule=\"evenodd\" d=\"";
   for (const auto& loop : loops) {
