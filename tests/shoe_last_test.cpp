@@ -263,8 +263,9 @@ TEST(ShoeLastStyle, DrawnOntoTheSampledCloudTheLinesLieOnIt) {
       EXPECT_LT(worst, bound * h) << d.id << " gamma " << gamma << ": a drawn point is " << worst
                                   << " from the surface (spacing " << h << ")";
       // Closed lines end where they start.
-      if (d.id == "topline" || d.id == "featherline")
+      if (d.id == "topline" || d.id == "featherline") {
         EXPECT_LT((drawn.points.front() - drawn.points.back()).norm(), 0.25 * h) << d.id;
+      }
     }
   EXPECT_THROW(shoe_last_style_design(last, 0), Error);
 }
