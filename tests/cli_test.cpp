@@ -191,6 +191,9 @@ TEST_F(Cli, SampleLastSidesMeasurementsAndItsStyleLinesAsADesign) {
   EXPECT_NE(r.out.find("heel_height"), std::string::npos) << r.out;
   EXPECT_EQ(run_cli("sample last --design " + path("d.txt") + " -o " + path("x.ply")).code, 2);
   EXPECT_EQ(run_cli("sample last --side middle -o " + path("x.ply")).code, 2);
+  r = run_cli("sample last --length 120 -o " + path("x.ply"));  // 100 mm wide: not a last's proportions
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("ball_width"), std::string::npos) << r.out;
 }
 
 namespace {

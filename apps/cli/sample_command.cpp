@@ -131,7 +131,7 @@ Command add_sample_command(CLI::App& app, const GlobalOptions& global) {
   CLI::App* sub = app.add_subcommand("sample", "Write a built-in sample cloud (units: mm), or sample a mesh");
   sub->add_option("SHAPE", options->shape,
                   "patch: the Azariadis-Sapidis B-spline test surface (246 x 38 x 102); "
-                  "last: a shoe-last-like closed surface; stone: a synthetic knapped stone tool; "
+                  "last: a right or left shoe last, 270 x 100 x 115 by default (toe spring, heel curve, cone, featherline); stone: a synthetic knapped stone tool; "
                   "mesh: uniform by area over the triangles of --mesh (an OFF or OBJ file, its units)")
       ->required()
       ->check(CLI::IsMember({"patch", "last", "stone", "mesh"}));

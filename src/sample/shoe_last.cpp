@@ -214,7 +214,9 @@ void validate(const ShoeLastShape& a) {
   require(finite_positive(a.length), "length", a.length, "must be positive");
   require(std::isfinite(a.heel_back), "heel_back", a.heel_back, "must be finite");
   require(std::isfinite(a.ground), "ground", a.ground, "must be finite");
-  require(finite_positive(a.ball_width), "ball_width", a.ball_width, "must be positive");
+  require(finite_positive(a.ball_width) && a.ball_width >= a.length / 4 && a.ball_width <= a.length / 2, "ball_width",
+          a.ball_width, "must be positive, between length / 4 and length / 2 (a last's proportions)");
+  require(a.cone_height <= 0.6 * a.length, "cone_height", a.cone_height, "must be at most 0.6 x length");
   require(finite_positive(a.heel_width) && a.heel_width <= a.ball_width, "heel_width", a.heel_width,
           "must be positive and at most ball_width");
   require(std::isfinite(a.heel_height) && a.heel_height >= 0, "heel_height", a.heel_height, "must be >= 0");

@@ -41,7 +41,9 @@ struct ShoeLastShape {
 // Throws Error naming the member and its value for a shape that cannot be built: non-positive or
 // non-finite lengths, ball_position outside [0.55, 0.8], heights out of order (toe_spring +
 // toe_height < ball_height < instep_height < cone_height, heel_height < instep_height / 2),
-// heel_width > ball_width, feather_sharpness outside [4, 40].
+// heel_width > ball_width, ball_width outside [length / 4, length / 2], cone_height above
+// 0.6 x length, feather_sharpness outside [4, 40] (proportions outside these are not lasts, and
+// the surface may stop being star-shaped about its centre).
 void validate(const ShoeLastShape& shape);
 
 // The cross-section of the last at one x, before the ends round it off (the bottom and top are
