@@ -61,7 +61,8 @@ class ShoeLast {
  public:
   explicit ShoeLast(const ShoeLastShape& shape = {});  // validates
   const ShoeLastShape& shape() const { return shape_; }
-  // The point the surface is star-shaped about (inside, in the middle of the length).
+  // The point the surface is star-shaped about (inside, in the middle of the length); set by the
+  // constructor, read-only in spirit (radius() starts from a table of radii about it).
   Vec3d centre;
   // +1 for a right last (medial side +y), -1 for a left one.
   double medial_sign() const { return shape_.side == LastSide::right ? 1.0 : -1.0; }
