@@ -2,8 +2,11 @@
 // are camera rays projected by the server, method.md A.4), tune them, export them, and keeps the design
 // in the server and in localStorage. See docs/web.md.
 import { api, ApiError, binary, LatestWins, request } from './api.js';
-import { Viewer, CURVE_COLOURS } from './viewer.js';
+import { Viewer } from './viewer.js';
 import { initFeatures } from './features.js';
+import { curveColour } from './colours.js';
+import { showLegend } from './legend.js';
+import { initLayout } from './layout.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -15,7 +18,6 @@ const state = {
   activeId: null,
   selectedVertex: -1,
   shownPoints: 0,
-  colourCount: 0,
 };
 let viewer = null;
 let clickChain = Promise.resolve();
@@ -58,7 +60,9 @@ function newId(taken = []) {
 function makeCurve(fields) {
   const c = {
     id: fields.id,
-    colour: CURVE_COLOURS[state.colourCount++ % CURVE_COLOURS.length],
+    get colour() {
+      return curveColour(this.id);  // stable: the same id has the same colour after a reload or a load
+    },
     vertices: fields.vertices || [],
     directions: fields.directions || [],
     hits: fields.handles || (fields.vertices || []).map(() => null),
@@ -393,6 +397,10 @@ function installControls() {
     pushSync(c);
   });
   $('point-size').addEventListener('input', () => viewer.setPointSize(Number($('point-size').value)));
+  $('shading').addEventListener('input', () => {
+    viewer.shading.strength = Number($('shading').value);
+    viewer.needsRender = true;
+  });
   $('fit-view').addEventListener('click', () => viewer.fit());
   $('colour-by').addEventListener('change', () => colourBy($('colour-by').value));
 
@@ -414,10 +422,11 @@ export function featuresUpdated() {
 async function colourBy(what) {
   try {
     if (what === 'height') viewer.colourByHeight(2);
+    else if (what === 'clay') viewer.colourByClay();
     else if (what === 'rgb') viewer.colourByRgb(new Uint8Array(await binary(`/api/colours?max=${state.shownPoints}`)));
     else if (what.startsWith('field:')) {
       const name = what.slice(6);
-      viewer.colourByField(new Float32Array(await binary(`/api/field?name=${encodeURIComponent(name)}&max=${state.shownPoints}`)));
+      viewer.colourByField(new Float32Array(await binary(`/api/field?name=${encodeURIComponent(name)}&max=${state.shownPoints}`)), name);
     }
   } catch (e) {
     reportError(e, 'colour');
@@ -519,6 +528,8 @@ function fillDrawMenus(info) {
 
 async function main() {
   viewer = new Viewer($('canvas'));
+  viewer.onLegend = showLegend;
+  const layout = initLayout({ onResize: () => viewer.resize() });
   const info = await api('GET', '/api/info');
   state.info = info;
   fillDrawMenus(info);
@@ -546,6 +557,7 @@ async function main() {
   renderList();
   await initFeatures({ viewer, status, reportError, onLines: featuresUpdated });
 
+  layout.fit();
   window.cloudcurves.ready = true;
   document.body.dataset.ready = 'true';
 }

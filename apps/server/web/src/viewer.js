@@ -1,5 +1,6 @@
-// The 3D view: the cloud as THREE.Points, curves as fat lines, design vertices as screen-sized
-// handles, feature lines; orbit/pan/zoom; camera rays for clicks (method.md A.4).
+// The 3D view: the cloud as THREE.Points shaded by eye-dome lighting (edl.js) with a level of detail
+// while the view moves (lod.js), curves as fat lines with a dark halo, design vertices as
+// screen-sized handles, feature lines; orbit/pan/zoom; camera rays for clicks (method.md A.4).
 //
 // Frames: the server's point buffer is in the cloud's local frame (world = origin + local, float32)
 // and the scene is drawn in it; every API call is in world coordinates. viewMatrixWorld() gives the
@@ -11,8 +12,33 @@ import { LineGeometry } from 'three/examples/jsm/lines/LineGeometry.js';
 import { LineMaterial } from 'three/examples/jsm/lines/LineMaterial.js';
 import { LineSegments2 } from 'three/examples/jsm/lines/LineSegments2.js';
 import { LineSegmentsGeometry } from 'three/examples/jsm/lines/LineSegmentsGeometry.js';
+import { BACKGROUND, RIDGE, VALLEY, CURVE_PALETTE, heightColour, divergingColour, clayColour } from './colours.js';
+import { EdlPass } from './edl.js';
+import { LevelOfDetail } from './lod.js';
 
-export const CURVE_COLOURS = ['#ff4d4d', '#4da3ff', '#46d36b', '#c77dff', '#ffa53d', '#ffe14d', '#3de0e0', '#ff7ad9'];
+export const CURVE_COLOURS = CURVE_PALETTE;
+const HALO = '#101214';
+
+// A fixed pseudo-random permutation of 0..n-1 (mulberry32, Fisher-Yates): the same cloud is
+// shuffled the same way on every load.
+function shuffledOrder(n, seed = 12345) {
+  const perm = new Uint32Array(n);
+  for (let i = 0; i < n; ++i) perm[i] = i;
+  let a = seed >>> 0;
+  const random = () => {
+    a = (a + 0x6d2b79f5) >>> 0;
+    let t = Math.imul(a ^ (a >>> 15), 1 | a);
+    t = (t + Math.imul(t ^ (t >>> 7), 61 | t)) ^ t;
+    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
+  };
+  for (let i = n - 1; i > 0; --i) {
+    const j = Math.floor(random() * (i + 1));
+    const t = perm[i];
+    perm[i] = perm[j];
+    perm[j] = t;
+  }
+  return perm;
+}
 
 function circleTexture() {
   const c = document.createElement('canvas');
@@ -30,24 +56,6 @@ function circleTexture() {
   return t;
 }
 
-// Colour maps: t in [0, 1].
-function heightColour(t, out) {
-  // a perceptual blue -> teal -> yellow ramp (viridis-like), brightened for a dark background
-  const stops = [[0.27, 0.2, 0.55], [0.2, 0.45, 0.62], [0.16, 0.65, 0.55], [0.45, 0.8, 0.35], [0.98, 0.9, 0.3]];
-  const x = Math.min(0.9999, Math.max(0, t)) * (stops.length - 1);
-  const i = Math.floor(x), f = x - i;
-  for (let k = 0; k < 3; ++k) out[k] = stops[i][k] * (1 - f) + stops[i + 1][k] * f;
-  return out;
-}
-
-function divergingColour(t, out) {
-  // t in [-1, 1]: blue (valley) -> grey -> red (ridge)
-  const a = Math.min(1, Math.abs(t));
-  const grey = [0.72, 0.72, 0.72], end = t < 0 ? [0.2, 0.45, 0.95] : [0.95, 0.3, 0.2];
-  for (let k = 0; k < 3; ++k) out[k] = grey[k] * (1 - a) + end[k] * a;
-  return out;
-}
-
 function percentile(sorted, q) {
   if (sorted.length === 0) return 0;
   return sorted[Math.min(sorted.length - 1, Math.max(0, Math.floor(q * (sorted.length - 1))))];
@@ -56,11 +64,25 @@ function percentile(sorted, q) {
 export class Viewer {
   constructor(canvas) {
     this.canvas = canvas;
-    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: false });
+    // &aa=0 in the page's address: no multisampling (cheaper under a software renderer)
+    const antialias = new URLSearchParams(location.search).get('aa') !== '0';
+    this.renderer = new THREE.WebGLRenderer({ canvas, antialias, preserveDrawingBuffer: false });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
-    this.renderer.setClearColor(0x1d2025);
+    this.renderer.setClearColor(BACKGROUND);
+    this.renderer.autoClear = false;
+    // Two scenes: the points (drawn offscreen and shaded by the EDL pass) and everything drawn over
+    // them (curves, handles, feature lines), which is `scene` for whoever adds objects.
+    this.pointScene = new THREE.Scene();
     this.scene = new THREE.Scene();
-    this.scene.fog = new THREE.Fog(0x1d2025, 1, 1000);  // depth cue: far points darken
+    this.scene.fog = this.pointScene.fog = new THREE.Fog(BACKGROUND, 1, 1000);  // depth cue: far points darken
+    this.edl = new EdlPass(BACKGROUND);
+    this.shading = { enabled: true, strength: 1 };  // eye-dome lighting; strength 0 is flat
+    this.lod = new LevelOfDetail();
+    this.drawn = 0;        // points drawn in the last frame
+    this.pointPasses = 0;  // frames that redrew the points (the others reuse the offscreen image)
+    this.shadePasses = 0;  // frames that ran the EDL pass
+    this.onLegend = () => {};
+    this.legend = { kind: 'none' };
     this.camera = new THREE.PerspectiveCamera(40, 1, 0.1, 1000);
     this.camera.up.set(0, 0, 1);
     this.controls = new OrbitControls(this.camera, canvas);
@@ -69,25 +91,77 @@ export class Viewer {
     this.controls.screenSpacePanning = true;
     this.origin = [0, 0, 0];
     this.points = null;
-    this.curveObjects = new Map();  // id -> {line, handles}
+    this.curveObjects = new Map();  // id -> {lines: [halo, line, x-ray], handles}
     this.featureObject = null;
     this.handleTexture = circleTexture();
     this.lineMaterials = new Set();
     this.needsRender = true;
-    this.controls.addEventListener('change', () => (this.needsRender = true));
+    this.controls.addEventListener('change', () => {
+      this.lod.moved();
+      this.needsRender = true;
+    });
     new ResizeObserver(() => this.resize()).observe(canvas);
     this.resize();
     const loop = () => {
       this.controls.update();
-      if (this.needsRender) {
-        this.updateFog();
-        this.needsRender = false;
-        this.renderer.render(this.scene, this.camera);
-        this.frames = (this.frames || 0) + 1;
-      }
+      // the first still frame after a moving one draws every point again
+      if (this.points && this.drawn < this.totalPoints() && !this.lod.moving()) this.needsRender = true;
+      if (this.needsRender) this.renderNow();
       requestAnimationFrame(loop);
     };
     requestAnimationFrame(loop);
+  }
+
+  totalPoints() {
+    return this.points ? this.points.geometry.attributes.position.count : 0;
+  }
+
+  // One frame: the points offscreen when anything they depend on changed, the EDL composite, then
+  // the overlays. Synchronous, so a test or the benchmark can call it and read the pixels back.
+  renderNow(now = performance.now()) {
+    this.needsRender = false;
+    this.updateFog();
+    const total = this.totalPoints(), moving = this.lod.moving(now);
+    const drawn = this.lod.count(total, now);
+    // a prefix while moving is drawn at half resolution too (a quarter of the pixels to fill)
+    const low = drawn < total && this.lod.halfResolution;
+    if (this.points) {
+      this.points.geometry.setDrawRange(0, drawn);
+      // fewer points drawn larger, so the surface stays closed (area per point x total / drawn)
+      this.material.size = this.baseSize * Math.sqrt(total / Math.max(1, drawn)) * (low ? 0.5 : 1);
+    }
+    const key = this.pointsKey(drawn);
+    if (key !== this.lastPointsKey) {
+      this.edl.renderPoints(this.renderer, this.pointScene, this.camera, low);
+      this.lastPointsKey = key;
+      this.pointPasses++;
+    }
+    // eye-dome lighting once the view is still (while it moves, the flat image: the shading pass
+    // reads 8 depths a pixel), and again only when the points' image or the strength changed
+    const strength = this.shading.enabled ? this.shading.strength : 0;
+    const flat = moving && drawn < total || strength === 0;
+    const shadedKey = `${key}|${strength}`;
+    if (!flat && shadedKey !== this.lastShadedKey) {
+      this.edl.shade(this.renderer, this.camera, strength);
+      this.lastShadedKey = shadedKey;
+      this.shadePasses++;
+    }
+    const diameter = this.points ? this.material.size * (low ? 2 : 1) * Math.tan(THREE.MathUtils.degToRad(this.camera.fov / 2)) : 0;
+    this.edl.copy(this.renderer, this.camera, { flat, low, depthOffset: Math.max(1.5 * diameter, 3 * (this.spacing || 0)) });
+    this.renderer.render(this.scene, this.camera);
+    this.drawn = drawn;
+    this.frames = (this.frames || 0) + 1;
+    this.lod.frameDone(drawn, total, moving && drawn < total, now);
+  }
+
+  // What the offscreen image of the points depends on; the same key means it can be reused (a
+  // vertex drag redraws only the curves).
+  pointsKey(drawn) {
+    if (!this.points) return '';
+    const g = this.points.geometry;
+    return [...this.camera.matrixWorld.elements, ...this.camera.projectionMatrix.elements, drawn,
+      g.attributes.position.version, g.attributes.color.version, this.material.size, this.material.version, this.lod.halfResolution,
+      this.scene.fog.near, this.scene.fog.far, this.edl.target.width, this.edl.target.height].join(',');
   }
 
   // Fog from the near side of the cloud's bounding sphere to a little past its far side.
@@ -103,16 +177,29 @@ export class Viewer {
     const w = this.canvas.clientWidth, h = this.canvas.clientHeight;
     if (w === 0 || h === 0) return;
     this.renderer.setSize(w, h, false);
+    const size = this.renderer.getDrawingBufferSize(new THREE.Vector2());
+    this.edl.setSize(size.x, size.y);
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
     for (const m of this.lineMaterials) m.resolution.set(w, h);
     this.needsRender = true;
   }
 
-  // positions: Float32Array of local xyz. info: /api/info.
-  setCloud(positions, info) {
+  // positions: Float32Array of local xyz in the server's order. info: /api/info. The points are kept
+  // in a shuffled order (`order`: buffer index of each drawn point) so that any prefix is an even
+  // subsample for the level of detail; colours and fields are permuted alike.
+  setCloud(serverPositions, info) {
     this.info = info;
     this.origin = info.origin;
+    const n = serverPositions.length / 3;
+    this.order = shuffledOrder(n);
+    const positions = new Float32Array(serverPositions.length);
+    for (let i = 0; i < n; ++i) {
+      const j = 3 * this.order[i];
+      positions[3 * i] = serverPositions[j];
+      positions[3 * i + 1] = serverPositions[j + 1];
+      positions[3 * i + 2] = serverPositions[j + 2];
+    }
     const geometry = new THREE.BufferGeometry();
     geometry.setAttribute('position', new THREE.BufferAttribute(positions, 3));
     const colours = new Uint8Array(positions.length);
@@ -121,9 +208,13 @@ export class Viewer {
     geometry.computeBoundingSphere();
     this.spacing = info.spacing > 0 ? info.spacing : geometry.boundingSphere.radius / 300;
     this.material = new THREE.PointsMaterial({ size: this.spacing, sizeAttenuation: true, vertexColors: true, fog: true });
-    if (this.points) this.scene.remove(this.points);
+    if (this.points) {
+      this.pointScene.remove(this.points);
+      this.points.geometry.dispose();
+    }
     this.points = new THREE.Points(geometry, this.material);
-    this.scene.add(this.points);
+    this.points.frustumCulled = false;
+    this.pointScene.add(this.points);
     this.setPointSize(2.6);
     this.colourByHeight();
     this.fit();
@@ -137,8 +228,14 @@ export class Viewer {
     this.pointFactor = factor;
     const shown = this.points.geometry.attributes.position.count;
     const thin = Math.sqrt(Math.max(1, this.info.points / shown));
-    this.material.size = this.spacing * factor * thin / Math.tan(THREE.MathUtils.degToRad(this.camera.fov / 2));
+    this.baseSize = this.spacing * factor * thin / Math.tan(THREE.MathUtils.degToRad(this.camera.fov / 2));
+    this.material.size = this.baseSize;
     this.needsRender = true;
+  }
+
+  setLegend(legend) {
+    this.legend = legend;
+    this.onLegend(legend);
   }
 
   colourByHeight(axis = 2) {
@@ -155,19 +252,33 @@ export class Viewer {
     }
     col.needsUpdate = true;
     this.needsRender = true;
+    const o = this.origin[axis];
+    this.setLegend({ kind: 'sequential', name: `height ${'xyz'[axis]}`, lo: lo + o, hi: lo + span + o,
+      map: (v) => heightColour((v - lo - o) / span) });
   }
 
-  // values: Float32Array, one per shown point. Signed fields (curvature) use a diverging map
-  // centred on 0; others the height ramp; both over the 2nd-98th percentiles.
-  colourByField(values) {
+  // One colour for every point: the shading alone shows the surface (a clay model).
+  colourByClay() {
+    const col = this.points.geometry.attributes.color;
+    const c = clayColour().map((v) => v * 255);
+    for (let i = 0; i < col.count; ++i) col.array.set(c, 3 * i);
+    col.needsUpdate = true;
+    this.needsRender = true;
+    this.setLegend({ kind: 'none' });
+  }
+
+  // values: Float32Array, one per shown point in the server's order. Signed fields (curvature) use
+  // a diverging map centred on 0 over +-max(|2nd|, 98th percentile); others the height ramp over
+  // the 2nd-98th percentiles.
+  colourByField(values, name = 'field') {
     const col = this.points.geometry.attributes.color;
     const finite = Array.from(values).filter(Number.isFinite).sort((a, b) => a - b);
     const lo = percentile(finite, 0.02), hi = percentile(finite, 0.98);
     const signed = lo < 0 && hi > 0;
     const scale = signed ? Math.max(-lo, hi) || 1 : Math.max(1e-12, hi - lo);
     const c = [0, 0, 0];
-    for (let i = 0; i < values.length; ++i) {
-      const v = values[i];
+    for (let i = 0; i < this.order.length; ++i) {
+      const v = values[this.order[i]];
       if (!Number.isFinite(v)) c[0] = c[1] = c[2] = 0.3;
       else if (signed) divergingColour(v / scale, c);
       else heightColour((v - lo) / scale, c);
@@ -177,13 +288,23 @@ export class Viewer {
     }
     col.needsUpdate = true;
     this.needsRender = true;
+    this.setLegend(signed
+      ? { kind: 'diverging', name, lo: -scale, hi: scale, map: (v) => divergingColour(v / scale) }
+      : { kind: 'sequential', name, lo, hi: lo + scale, map: (v) => heightColour((v - lo) / scale) });
   }
 
+  // rgb: Uint8Array, three per shown point in the server's order.
   colourByRgb(rgb) {
     const col = this.points.geometry.attributes.color;
-    col.array.set(rgb);
+    for (let i = 0; i < this.order.length; ++i) {
+      const j = 3 * this.order[i];
+      col.array[3 * i] = rgb[j];
+      col.array[3 * i + 1] = rgb[j + 1];
+      col.array[3 * i + 2] = rgb[j + 2];
+    }
     col.needsUpdate = true;
     this.needsRender = true;
+    this.setLegend({ kind: 'none' });
   }
 
   // Looks at the whole cloud from the front-left and a little above (z up).
@@ -232,40 +353,61 @@ export class Viewer {
     return m;
   }
 
+  // Removes a line object (its material, and its geometry unless shared) from the overlay scene.
+  dropLine(o, disposeGeometry = true) {
+    if (!o) return;
+    this.scene.remove(o);
+    if (disposeGeometry) o.geometry.dispose();
+    this.lineMaterials.delete(o.material);
+    o.material.dispose();
+  }
+
+  // A polyline drawn so that it reads on any colour map: a dark halo under the coloured line, both
+  // depth-tested against the points' pushed-back depth (edl.js: a curve on the surface stays whole),
+  // and a faint copy without depth test for the parts behind the surface. Returns the objects,
+  // sharing one geometry. `segments`: flat pairs (LineSegments2) instead of a strip (Line2).
+  addLine(flat, colour, width, { segments = false, xray = true, order = 2 } = {}) {
+    const g = segments ? new LineSegmentsGeometry() : new LineGeometry();
+    g.setPositions(flat);
+    const Kind = segments ? LineSegments2 : Line2;
+    // opaque, so that it is drawn before the line (three draws transparent objects last)
+    const halo = new Kind(g, this.lineMaterial(HALO, width + 3));
+    halo.material.depthWrite = false;
+    halo.renderOrder = order;
+    const line = new Kind(g, this.lineMaterial(colour, width));
+    line.renderOrder = order + 0.5;
+    const objects = [halo, line];
+    if (xray) {
+      const xm = this.lineMaterial(colour, Math.max(1, width - 1.5));
+      xm.depthTest = false;
+      xm.depthWrite = false;
+      xm.transparent = true;
+      xm.opacity = 0.35;
+      const x = new Kind(g, xm);
+      x.renderOrder = order - 1;
+      objects.push(x);
+    }
+    for (const o of objects) this.scene.add(o);
+    return objects;
+  }
+
   // curve: {id, colour, points (world), hits (world or null per vertex)}; active: show handles.
+  // Inactive curves keep their colour and halo, a little thinner.
   setCurve(curve, active, selectedVertex) {
     let obj = this.curveObjects.get(curve.id);
     if (!obj) {
-      obj = { line: null, xray: null, handles: null };
+      obj = { lines: [], handles: null };
       this.curveObjects.set(curve.id, obj);
     }
-    for (const o of [obj.line, obj.xray]) if (o) {
-      this.scene.remove(o);
-      if (o !== obj.xray) o.geometry.dispose();
-      this.lineMaterials.delete(o.material);
-      o.material.dispose();
-    }
-    obj.line = obj.xray = null;
+    obj.lines.forEach((o, k) => this.dropLine(o, k === 0));
+    obj.lines = [];
     if (curve.points && curve.points.length >= 2) {
       const flat = [];
       for (const p of curve.points) {
         const v = this.local(p);
         flat.push(v.x, v.y, v.z);
       }
-      const g = new LineGeometry();
-      g.setPositions(flat);
-      obj.line = new Line2(g, this.lineMaterial(curve.colour, active ? 3.5 : 2.5));
-      obj.line.renderOrder = 2;
-      this.scene.add(obj.line);
-      // The parts behind or under the points (a chord of a convex surface at high gamma) stay
-      // visible, faintly.
-      const xm = this.lineMaterial(curve.colour, active ? 2 : 1.5);
-      xm.depthTest = false;
-      xm.transparent = true;
-      xm.opacity = 0.35;
-      obj.xray = new Line2(g, xm);
-      obj.xray.renderOrder = 1;
-      this.scene.add(obj.xray);
+      obj.lines = this.addLine(flat, curve.colour, active ? 4 : 3);
     }
     if (obj.handles) {
       this.scene.remove(obj.handles);
@@ -297,11 +439,11 @@ export class Viewer {
   removeCurve(id) {
     const obj = this.curveObjects.get(id);
     if (!obj) return;
-    for (const o of [obj.line, obj.xray, obj.handles]) if (o) {
-      this.scene.remove(o);
-      if (o !== obj.xray) o.geometry.dispose();  // the x-ray line shares the line's geometry
-      this.lineMaterials.delete(o.material);
-      o.material.dispose();
+    obj.lines.forEach((o, k) => this.dropLine(o, k === 0));  // the lines share one geometry
+    if (obj.handles) {
+      this.scene.remove(obj.handles);
+      obj.handles.geometry.dispose();
+      obj.handles.material.dispose();
     }
     this.curveObjects.delete(id);
     this.needsRender = true;
@@ -310,12 +452,7 @@ export class Viewer {
   // lines: [{kind: 'ridge'|'valley', points: [[x, y, z] world]}] or null.
   setFeatureLines(lines) {
     if (this.featureObject) {
-      for (const o of this.featureObject) {
-        this.scene.remove(o);
-        o.geometry.dispose();
-        this.lineMaterials.delete(o.material);
-        o.material.dispose();
-      }
+      for (const group of this.featureObject) group.objects.forEach((o, k) => this.dropLine(o, k === 0));
       this.featureObject = null;
     }
     if (!lines || lines.length === 0) {
@@ -323,7 +460,7 @@ export class Viewer {
       return;
     }
     this.featureObject = [];
-    for (const [kind, colour] of [['ridge', '#1f5cff'], ['valley', '#e0302a']]) {  // as the analysis drawing
+    for (const [kind, colour] of [['ridge', RIDGE], ['valley', VALLEY]]) {  // as the curvature map (colours.js)
       const flat = [];
       for (const l of lines) {
         if (l.kind !== kind) continue;
@@ -333,12 +470,7 @@ export class Viewer {
         }
       }
       if (flat.length === 0) continue;
-      const g = new LineSegmentsGeometry();
-      g.setPositions(flat);
-      const o = new LineSegments2(g, this.lineMaterial(colour, 2));
-      o.renderOrder = 1;
-      this.scene.add(o);
-      this.featureObject.push(o);
+      this.featureObject.push({ kind, colour, objects: this.addLine(flat, colour, 2, { segments: true, xray: false, order: 1 }) });
     }
     this.needsRender = true;
   }
