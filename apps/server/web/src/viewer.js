@@ -86,8 +86,9 @@ export class Viewer {
     this.camera = new THREE.PerspectiveCamera(40, 1, 0.1, 1000);
     this.camera.up.set(0, 0, 1);
     this.controls = new OrbitControls(this.camera, canvas);
-    this.controls.enableDamping = true;
-    this.controls.dampingFactor = 0.15;
+    // no damping: the view stops with the pointer (a damped tail lasts a number of frames, which
+    // under a slow renderer keeps the level of detail on for seconds)
+    this.controls.enableDamping = false;
     this.controls.screenSpacePanning = true;
     this.origin = [0, 0, 0];
     this.points = null;

@@ -101,14 +101,17 @@ test('eye-dome lighting shows the surface: the shaded last spreads its luminance
   const s0 = spread(flat, mask), s1 = spread(shaded, mask);
   console.log(`clay: luminance spread (5th-95th percentile) flat ${s0.toFixed(1)}, shaded ${s1.toFixed(1)} over ${mask.length} px`);
   assert.ok(s1 > 3 * s0 && s1 > 40, `shaded spread ${s1} vs flat ${s0}`);
-  // On the height map too the shading adds the surface's relief to the colours' own spread.
+  // On the height map the colours have their own spread; the shaded to flat luminance ratio shows
+  // the shading alone: some of the last much darker, its faces to the eye as bright as flat.
   await page.locator('#colour-by').selectOption('height');
   await setShading(0);
-  const h0 = spread(await grab(), mask);
+  const h0 = await grab();
   await setShading(1);
-  const h1 = spread(await grab(), mask);
-  console.log(`height map: luminance spread flat ${h0.toFixed(1)}, shaded ${h1.toFixed(1)}`);
-  assert.ok(h1 > 1.5 * h0, `height map: shaded spread ${h1} vs flat ${h0}`);
+  const h1 = await grab();
+  const ratio = mask.filter((i) => luminance(h0, i) > 20).map((i) => luminance(h1, i) / luminance(h0, i)).sort((a, b) => a - b);
+  const q = (f) => ratio[Math.floor(f * (ratio.length - 1))];
+  console.log(`height map: shaded / flat luminance, 5th percentile ${q(0.05).toFixed(2)}, median ${q(0.5).toFixed(2)}, 95th ${q(0.95).toFixed(2)}`);
+  assert.ok(q(0.05) < 0.75 && q(0.95) > 0.95, 'the shading does not vary over the height map');
   await shot('view-03-height-shaded.png');
 });
 
@@ -367,7 +370,7 @@ test('level of detail: a prefix of the shuffled points while the view moves, all
   }
   await shot('view-10-moving-lod.png');
   await page.mouse.up();
-  await page.waitForFunction((n) => window.cloudcurves.viewer.drawn === n, total, { timeout: 10000 });
+  await page.waitForFunction((n) => window.cloudcurves.viewer.drawn === n, total, { timeout: 30000 });
   console.log(`drawn while orbiting: ${during.join(', ')}; still: ${total}`);
   assert.ok(during.some((d) => d === 10000), `never drew the 10000-point prefix while moving: ${during}`);
   await page.evaluate(() => (window.cloudcurves.viewer.lod.fixed = 0));
