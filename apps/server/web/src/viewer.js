@@ -156,11 +156,18 @@ export class Viewer {
   }
 
   // What the offscreen image of the points depends on; the same key means it can be reused (a
-  // vertex drag redraws only the curves).
+  // vertex drag redraws only the curves). The camera counts as moved by more than rounding: the
+  // controls' update() recomputes the position every frame and may change its last bits.
   pointsKey(drawn) {
     if (!this.points) return '';
     const g = this.points.geometry;
-    return [...this.camera.matrixWorld.elements, ...this.camera.projectionMatrix.elements, drawn,
+    const camera = [...this.camera.matrixWorld.elements, ...this.camera.projectionMatrix.elements];
+    const same = this.lastCamera && camera.every((v, i) => Math.abs(v - this.lastCamera[i]) <= 1e-9 * (1 + Math.abs(v)));
+    if (!same) {
+      this.lastCamera = camera;
+      this.cameraVersion = (this.cameraVersion || 0) + 1;
+    }
+    return [this.cameraVersion, drawn,
       g.attributes.position.version, g.attributes.color.version, this.material.size, this.material.version, this.lod.halfResolution,
       this.scene.fog.near, this.scene.fog.far, this.edl.target.width, this.edl.target.height].join(',');
   }

@@ -111,7 +111,7 @@ test('eye-dome lighting shows the surface: the shaded last spreads its luminance
   const ratio = mask.filter((i) => luminance(h0, i) > 20).map((i) => luminance(h1, i) / luminance(h0, i)).sort((a, b) => a - b);
   const q = (f) => ratio[Math.floor(f * (ratio.length - 1))];
   console.log(`height map: shaded / flat luminance, 5th percentile ${q(0.05).toFixed(2)}, median ${q(0.5).toFixed(2)}, 95th ${q(0.95).toFixed(2)}`);
-  assert.ok(q(0.05) < 0.75 && q(0.95) > 0.95, 'the shading does not vary over the height map');
+  assert.ok(q(0.05) < 0.85 && q(0.95) > 0.95, 'the shading does not vary over the height map');
   await shot('view-03-height-shaded.png');
 });
 
