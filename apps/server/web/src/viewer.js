@@ -169,7 +169,7 @@ export class Viewer {
     }
     return [this.cameraVersion, drawn,
       g.attributes.position.version, g.attributes.color.version, this.material.size, this.material.version, this.lod.halfResolution,
-      this.scene.fog.near, this.scene.fog.far, this.edl.target.width, this.edl.target.height].join(',');
+      this.edl.target.width, this.edl.target.height].join(',');  // the fog follows the camera
   }
 
   // Fog from the near side of the cloud's bounding sphere to a little past its far side.
