@@ -2,7 +2,7 @@
 // are camera rays projected by the server, method.md A.4), tune them, export them, and keeps the design
 // in the server and in localStorage. See docs/web.md.
 import { api, ApiError, binary, LatestWins, request, setCloudId } from './api.js';
-import { Viewer, CURVE_COLOURS } from './viewer.js';
+import { Viewer } from './viewer.js';
 import { initFeatures } from './features.js';
 import { History, sameCurve, snapshotCurve } from './history.js';
 import { installShortcuts } from './shortcuts.js';
@@ -11,6 +11,9 @@ import { cameraRayThrough, findSnap, showSnapCue } from './snap.js';
 import { insertionIndex } from './insert.js';
 import { axisPlane, parseVector } from './mirror.js';
 import { initCloudOpen, askDiscard } from './cloud_open.js';
+import { curveColour } from './colours.js';
+import { showLegend } from './legend.js';
+import { initLayout } from './layout.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -22,7 +25,6 @@ const state = {
   activeId: null,
   selectedVertex: -1,
   shownPoints: 0,
-  colourCount: 0,
   unsaved: false,     // curves changed since the last Save design (or Load design)
 };
 let features = null;  // the feature panel (features.js)
@@ -72,7 +74,9 @@ function newId(taken = []) {
 function makeCurve(fields) {
   const c = {
     id: fields.id,
-    colour: CURVE_COLOURS[state.colourCount++ % CURVE_COLOURS.length],
+    get colour() {
+      return curveColour(this.id);  // stable: the same id has the same colour after a reload or a load
+    },
     vertices: fields.vertices || [],
     directions: fields.directions || [],
     hits: fields.handles || (fields.vertices || []).map(() => null),
@@ -694,6 +698,10 @@ function installControls() {
     renderList();
   });
   $('point-size').addEventListener('input', () => viewer.setPointSize(Number($('point-size').value)));
+  $('shading').addEventListener('input', () => {
+    viewer.shading.strength = Number($('shading').value);
+    viewer.needsRender = true;
+  });
   $('fit-view').addEventListener('click', () => viewer.fit());
   $('colour-by').addEventListener('change', () => colourBy($('colour-by').value));
 
@@ -715,10 +723,11 @@ export function featuresUpdated() {
 async function colourBy(what) {
   try {
     if (what === 'height') viewer.colourByHeight(2);
+    else if (what === 'clay') viewer.colourByClay();
     else if (what === 'rgb') viewer.colourByRgb(new Uint8Array(await binary(`/api/colours?max=${state.shownPoints}`)));
     else if (what.startsWith('field:')) {
       const name = what.slice(6);
-      viewer.colourByField(new Float32Array(await binary(`/api/field?name=${encodeURIComponent(name)}&max=${state.shownPoints}`)));
+      viewer.colourByField(new Float32Array(await binary(`/api/field?name=${encodeURIComponent(name)}&max=${state.shownPoints}`)), name);
     }
   } catch (e) {
     reportError(e, 'colour');
@@ -896,6 +905,8 @@ function watchCloud() {
 
 async function main() {
   viewer = new Viewer($('canvas'));
+  viewer.onLegend = showLegend;
+  const layout = initLayout({ onResize: () => viewer.resize() });
   const info = await api('GET', '/api/info');
   fillDrawMenus(info);
   installPointer($('canvas'));
@@ -911,6 +922,7 @@ async function main() {
   watchCloud();
   updateUndoButtons();
 
+  layout.fit();
   window.cloudcurves.ready = true;
   document.body.dataset.ready = 'true';
 }
