@@ -42,12 +42,17 @@ export function initLayout({ onResize = () => {} } = {}) {
   toggle.addEventListener('click', () => setOpen(document.body.classList.contains('panel-closed')));
   setOpen(!window.matchMedia(NARROW).matches);
   window.addEventListener('resize', () => fit());
+  // A section whose contents grow later (a status line, the curve list, a preview) may push the
+  // panel past the window: fit again then.
+  const grown = new ResizeObserver(() => fit(recent[recent.length - 1]));
+  sections().forEach((s) => grown.observe(s));
 
   // Sections added later (by other modules) take part too.
   const adopt = (s) => {
     if (recent.includes(s)) return;
     recent.unshift(s);
     watch(s);
+    grown.observe(s);
   };
   return { fit, setOpen, adopt };
 }

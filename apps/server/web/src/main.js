@@ -857,7 +857,8 @@ async function loadCloud(info) {
   $('points-shown').textContent = state.shownPoints < info.points
     ? `${state.shownPoints.toLocaleString()} of ${info.points.toLocaleString()} shown` : '';
   const sel = $('colour-by');
-  while (sel.options.length > 1) sel.remove(1);  // height stays
+  for (const o of Array.from(sel.options))  // height and clay stay; the cloud's own colourings go
+    if (o.value === 'rgb' || o.value.startsWith('field:')) o.remove();
   if (info.colours) sel.add(new Option('scan colours', 'rgb'));
   for (const f of info.fields) sel.add(new Option(f, `field:${f}`));
   if (info.features && info.features.available && !info.fields.includes('curvature'))

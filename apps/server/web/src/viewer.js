@@ -319,7 +319,11 @@ export class Viewer {
   fit() {
     const sphere = this.points.geometry.boundingSphere;
     const r = sphere.radius || 1;
-    const dist = r / Math.sin(THREE.MathUtils.degToRad(this.camera.fov / 2)) * 0.85;
+    // The narrower of the two half-angles: a portrait view (a tablet held upright) is narrower
+    // across than up and down.
+    const halfUp = THREE.MathUtils.degToRad(this.camera.fov / 2);
+    const halfAcross = Math.atan(Math.tan(halfUp) * this.camera.aspect);
+    const dist = r / Math.sin(Math.min(halfUp, halfAcross)) * 0.85;
     const dir = new THREE.Vector3(0.25, -1, 0.45).normalize();
     this.camera.near = r / 100;
     this.camera.far = r * 100;

@@ -222,8 +222,8 @@ test('a reload shows the same lines with the same settings, without a new job', 
     slice: document.getElementById('slice').value,
     axes: ['local', 'x', 'y', 'z'].filter((a) => document.getElementById(`axis-${a}`).checked),
     status: document.getElementById('features-status').textContent,
-    segments: (window.cloudcurves.viewer.featureObject || [])
-      .reduce((n, o) => n + o.geometry.attributes.instanceStart.count, 0),
+    segments: (window.cloudcurves.viewer.featureObject || [])  // ridges, valleys: [halo, line] each
+      .reduce((n, g) => n + g.objects[1].geometry.attributes.instanceStart.count, 0),
   }));
   const before = await controls();
   const jobsBefore = (await jobs()).length;

@@ -12,7 +12,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import {
   session, call, get, shot, idle, frontPoint, canvasBox, clickWorld, openPage, waitReady, startSession, stopSession,
-  CHROMIUM,
+  CHROMIUM, reveal,
 } from './harness.mjs';
 
 let page, info;
@@ -187,11 +187,13 @@ test('the legend shows the colour map with its range: height, and curvature cent
     console.log('legend: feature lines not in this build; the curvature legend is not checked');
     return;
   }
+  await reveal(page, '#features-live');
   await page.locator('#features-live').uncheck();
   await page.locator('#sigma').fill('-2');
   await page.locator('#extract').click();
   await page.waitForFunction(() => /ridge and/.test(document.getElementById('features-status').textContent), null,
     { timeout: 120000 });
+  await reveal(page, '#colour-by');
   await page.locator('#colour-by').selectOption('field:curvature');
   await page.waitForFunction(() => document.getElementById('legend').dataset.kind === 'diverging', null, { timeout: 30000 });
   const values = new Float32Array(await (await call('api/field?name=curvature')).arrayBuffer())
@@ -251,7 +253,8 @@ test('one colour convention: ridges red and valleys blue everywhere, curves in o
 // Every control of the panel, visible ones only, with its box.
 async function controls(p, within) {
   return p.evaluate((sel) => Array.from(document.querySelectorAll(`${sel} button, ${sel} input, ${sel} select, ${sel} summary`))
-    .filter((e) => e.offsetParent !== null && e.type !== 'file' && getComputedStyle(e).visibility !== 'hidden')
+    .filter((e) => e.offsetParent !== null && e.type !== 'file' && getComputedStyle(e).visibility !== 'hidden'
+      && (e.tagName === 'SUMMARY' || !e.closest('details:not([open])')))  // a closed section's contents are not shown
     .map((e) => {
       const r = e.getBoundingClientRect();
       return { what: e.id || e.textContent.trim() || e.tagName, top: r.top, bottom: r.bottom, left: r.left, right: r.right };
@@ -260,6 +263,8 @@ async function controls(p, within) {
 
 test('at 1280x800 every control is reachable without scrolling: headers always, each section when open', async () => {
   await page.setViewportSize({ width: 1280, height: 800 });
+  await page.reload();  // as the page starts (the tests before opened sections of their own)
+  await waitReady(page);
   const sections = await page.evaluate(() => Array.from(document.querySelectorAll('#panel details.section')).map((d) => d.id));
   assert.ok(sections.length >= 4);
   const inside = (c) => c.top >= 0 && c.bottom <= 800 && c.left >= 0 && c.right <= 1280;
@@ -356,7 +361,13 @@ test('level of detail: a prefix of the shuffled points while the view moves, all
     assert.ok(prefix.hi[k] - prefix.lo[k] > 0.95 * size, `axis ${k}: the prefix spans ${prefix.hi[k] - prefix.lo[k]} of ${size}`);
     assert.ok(Math.abs(prefix.mean[k] - all.mean[k]) < 0.02 * size, `axis ${k}: the prefix's mean is off`);
   }
-  // orbit with the mouse: fewer points while moving, all once still
+  // orbit with the mouse: fewer points while moving, all once still. The feature lines of the
+  // legend test are hidden first: thousands of fat line segments make a software-rendered frame
+  // longer than the stillness delay, so each of these spaced-out moves would look like a stop.
+  if (await page.locator('#features-show').count()) {
+    await reveal(page, '#features-show');
+    await page.locator('#features-show').uncheck();
+  }
   await page.evaluate(() => (window.cloudcurves.viewer.lod.fixed = 10000));
   const b = await canvasBox();
   const x = b.x + b.width * 0.1, y = b.y + b.height * 0.15;
@@ -379,6 +390,7 @@ test('level of detail: a prefix of the shuffled points while the view moves, all
   // a vertex drag moves no camera: the points' offscreen image is reused, only the curves redraw
   const c = await get(`/api/curves/${second.id}`);
   const li = page.locator(`#curve-list li[data-id="${second.id}"]`);
+  await reveal(page, "#curve-list");
   await li.click();
   const s = await page.evaluate((w) => window.cloudcurves.screenOf(w), c.handles[1]);
   const passes0 = await page.evaluate(() => [window.cloudcurves.viewer.pointPasses, window.cloudcurves.viewer.frames]);

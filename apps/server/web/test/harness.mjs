@@ -97,16 +97,38 @@ export function turning(points) {
 }
 
 // A cloud point (world) on the side of the last that faces the default camera (-y), near x and z:
-// a pixel to click.
+// a pixel to click. z is first clamped into the middle 80 % of the cloud's height at x, so that
+// the point is on the side whatever the shape's profile there (the toe is lower than the cone).
 export function frontPoint(x, z) {
   const { cloud, info } = session;
+  let lo = Infinity, hi = -Infinity;
+  for (let i = 0; i < cloud.length; i += 3) {
+    if (Math.abs(cloud[i] - x) > 2) continue;
+    lo = Math.min(lo, cloud[i + 2]);
+    hi = Math.max(hi, cloud[i + 2]);
+  }
+  assert.ok(lo <= hi, `no cloud point near x=${x}`);
+  const zc = Math.min(Math.max(z, lo + 0.1 * (hi - lo)), hi - 0.1 * (hi - lo));
   let best = null;
   for (let i = 0; i < cloud.length; i += 3) {
-    if (Math.abs(cloud[i] - x) > 2 || Math.abs(cloud[i + 2] - z) > 2) continue;
+    if (Math.abs(cloud[i] - x) > 2 || Math.abs(cloud[i + 2] - zc) > 2) continue;
     if (!best || cloud[i + 1] < best[1]) best = [cloud[i], cloud[i + 1], cloud[i + 2]];
   }
-  assert.ok(best, `no cloud point near x=${x} z=${z}`);
+  assert.ok(best, `no cloud point near x=${x} z=${zc}`);
   return best.map((v, k) => v + info.origin[k]);
+}
+
+// Opens the panel section holding `selector` (the layout closes sections that do not fit the
+// window), so that the control can be used.
+export async function reveal(p, selector) {
+  await p.locator(selector).evaluate((el) => {
+    const d = el.closest('details');
+    if (d && !d.open) d.querySelector(':scope > summary').click();
+  });
+  await p.waitForFunction((sel) => {
+    const d = document.querySelector(sel).closest('details');
+    return !d || d.open;
+  }, selector);
 }
 
 export async function canvasBox(p = session.page) {
@@ -140,7 +162,9 @@ export async function openPage() {
 // of noise along the normals, so plain projections wrinkle: method.md A.6); serve: extra options.
 export async function startSession({
   sample = ['last', '-n', '100000', '--noise', '0.3'], cloudName = 'last.ply', serve = [],
-  viewport = { width: 1200, height: 760 }, openFirstPage = true,
+  // Tall enough that every section of the panel stays open (the layout at 1280x800, where the
+  // sections take turns, is e2e_view.mjs's).
+  viewport = { width: 1280, height: 1400 }, openFirstPage = true,
 } = {}) {
   const s = session;
   s.scratch = mkdtempSync(join(tmpdir(), 'cloudcurves-e2e-'));
