@@ -1,4 +1,4 @@
-// `cloudcurves serve CLOUD [--design DESIGN.json] [--port P] [--host H] [--open] [--token T | --no-token]`:
+// `cloudcurves serve [CLOUD] [--design DESIGN.json] [--port P] [--host H] [--open] [--token T | --no-token]`:
 // loads the cloud (and the design's curves) and serves the web app and its JSON API (apps/server,
 // docs/web.md) until Ctrl-C; the page can open other clouds meanwhile. The API wants the run's
 // secret token, which the printed address carries.
@@ -8,6 +8,8 @@
 
 #ifdef CLOUDCURVES_HAVE_SERVER
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/sample/shoe_last.h>
+#include <cloudcurves/sample/shoe_last_style.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -19,6 +21,7 @@
 #include <thread>
 
 #include "access.h"
+#include "design_json.h"
 #include "server.h"
 
 extern char** environ;
@@ -26,6 +29,8 @@ extern char** environ;
 namespace cloudcurves::cli {
 
 namespace {
+
+constexpr std::size_t kSampleLastPoints = 200000;  // serve without a CLOUD: a scan-like density
 
 struct ServeCommandOptions {
   std::string cloud, design, host = "127.0.0.1";
@@ -73,10 +78,28 @@ int run_serve(const ServeCommandOptions& o, const GlobalOptions& global) {
   sigaddset(&stop_signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
 
-  std::string design;
+  std::string design, design_source = o.design;
   if (!o.design.empty()) design = read_design(o.design);  // before the cloud: a typo fails at once
   ProgressBar bar(global.progress());
-  LoadedCloud loaded = load(o.cloud, o.input, global, bar);
+  const bool sample_last = o.cloud.empty();
+  LoadedCloud loaded;
+  if (sample_last) {
+    // No CLOUD: the built-in sample last with its designer's style lines (unless --design gives
+    // others), so that the first page a newcomer opens has a last and lines to work on.
+    const sample::ShoeLast& last = sample::shoe_last();
+    sample::SampleOptions sampling;
+    sampling.points = kSampleLastPoints;
+    loaded.cloud = sample::sample_shoe_last(last, sampling);
+    if (design.empty()) {
+      std::vector<app::NamedDesign> lines;
+      for (sample::StyleDesign& d : sample::shoe_last_style_design(last)) lines.push_back({d.id, std::move(d.polyline)});
+      design = app::design_json(lines).dump();
+      design_source = "the sample last's style lines";
+    }
+  } else {
+    loaded = load(o.cloud, o.input, global, bar);
+  }
+  const std::string name = sample_last ? "sample last" : std::filesystem::path(o.cloud).filename().string();
   server::ServerOptions options;
   options.max_upload_bytes = static_cast<std::size_t>(o.max_upload_mb * 1024 * 1024);
   options.read = o.input.read_options();
@@ -86,15 +109,16 @@ int run_serve(const ServeCommandOptions& o, const GlobalOptions& global) {
   options.log_requests = o.log;
   options.token = o.token;
   options.require_token = !o.no_token;
-  options.units = o.units;
+  options.units = sample_last && o.units == "units" ? "mm" : o.units;  // the sample last is in mm
   const std::size_t n = loaded.cloud.size();
-  server::Server server(std::move(loaded.cloud), std::filesystem::path(o.cloud).filename().string(), options);
+  server::Server server(std::move(loaded.cloud), name, options);
   if (!design.empty()) {
-    const std::size_t curves = server.load_design(design, o.design);
-    if (!global.quiet) std::fprintf(stderr, "cloudcurves: %zu curve(s) from %s\n", curves, o.design.c_str());
+    const std::size_t curves = server.load_design(design, design_source);
+    if (!global.quiet) std::fprintf(stderr, "cloudcurves: %zu curve(s) from %s\n", curves, design_source.c_str());
   }
   server.bind();
-  std::printf("cloudcurves: serving %s (%zu points) at %s  (Ctrl-C stops)\n", o.cloud.c_str(), n, server.url().c_str());
+  std::printf("cloudcurves: serving %s (%zu points) at %s  (Ctrl-C stops)\n", sample_last ? name.c_str() : o.cloud.c_str(), n,
+              server.url().c_str());
   std::fflush(stdout);
   if (!server::is_loopback_address(o.host))
     warn(global, "--host " + o.host + ": the server is reachable from other computers, over plain HTTP" +
@@ -122,7 +146,9 @@ int run_serve(const ServeCommandOptions& o, const GlobalOptions& global) {
 Command add_serve_command(CLI::App& app, const GlobalOptions& global) {
   auto options = std::make_shared<ServeCommandOptions>();
   CLI::App* sub = app.add_subcommand("serve", "Serve the web app for drawing curves on the cloud in a browser (docs/web.md)");
-  sub->add_option("CLOUD", options->cloud, "Point cloud")->required();
+  sub->add_option("CLOUD", options->cloud,
+                  "Point cloud (none: the built-in sample last, " + std::to_string(kSampleLastPoints) +
+                      " points in mm, with its designer's style lines)");
   sub->add_option("--design", options->design,
                   "DESIGN.json: curves to draw at the start (as the page's Load design; a bad design stops the start)");
   sub->add_option("--port", options->port, "TCP port (0: any free port)")->check(CLI::Range(0, 65535))->capture_default_str();
