@@ -57,7 +57,7 @@ CLOUDCURVES_TABLE(JunctionRule, "junction rule",
                   {JunctionRule::split, "split", "every junction ends every branch (method.md B.8)"})
 CLOUDCURVES_TABLE(IllustrationStyle, "style",
                   {IllustrationStyle::lithic, "lithic", "black line drawing"},
-                  {IllustrationStyle::analysis, "analysis", "ridges blue, valleys red over the points"})
+                  {IllustrationStyle::analysis, "analysis", "ridges red, valleys blue over the points"})
 CLOUDCURVES_TABLE(PointStatus, "point status",
                   {PointStatus::ok, "ok", "estimated"},
                   {PointStatus::too_few_neighbours, "too-few-neighbours", "too few neighbours kept"},

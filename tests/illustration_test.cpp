@@ -636,11 +636,11 @@ TEST(IllustrationStrokes, ThickAndThinPerLineKindInBothStyles) {
     EXPECT_EQ(find_id(none, "front-line3"), nullptr);
     EXPECT_NE(find_id(none, "front-line0"), nullptr);
   }
-  {  // analysis: ridges blue, valleys red, thick when sharp, over an embedded PNG
+  {  // analysis: ridges red, valleys blue, thick when sharp, over an embedded PNG
     IllustrationOptions a = o;
     a.style = IllustrationStyle::analysis;
     const Node root = parse(illustration_svg(sphere, lines, a));
-    const char* colour[4] = {"#1f5fc8", "#1f5fc8", "#d62728", "#d62728"};
+    const char* colour[4] = {"#d62728", "#d62728", "#1f5fc8", "#1f5fc8"};
     for (int l = 0; l < 4; ++l) {
       const Node* g = group_of(root, "front-line" + std::to_string(l));
       ASSERT_NE(g, nullptr);

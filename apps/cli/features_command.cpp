@@ -231,7 +231,7 @@ Command add_features_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   sub->add_flag("--dxf", o->dxf, "Also write lines.dxf (R12 3D polylines on RIDGES, RIDGES_SHARP, VALLEYS... layers)");
   sub->add_flag("--no-svg", o->no_svg, "Do not draw illustration.svg");
-  sub->add_option("--style", o->style, "lithic: black line drawing; analysis: ridges blue, valleys red over the points")
+  sub->add_option("--style", o->style, "lithic: black line drawing; analysis: ridges red, valleys blue over the points")
       ->check(CLI::IsMember(all_names<IllustrationStyle>()))
       ->capture_default_str();
   sub->add_option("--views", o->views, "Views to draw, comma-separated: front, back, left, right")->capture_default_str();

@@ -298,8 +298,8 @@ Illustration draw_illustration(const Cloud& cloud, const std::vector<FeatureLine
     out << "</g>\n";
   }
 
-  const char* ridge_colour = analysis ? "#1f5fc8" : "#000";
-  const char* valley_colour = analysis ? "#d62728" : "#000";
+  const char* ridge_colour = analysis ? "#d62728" : "#000";  // red as the web page's curvature map
+  const char* valley_colour = analysis ? "#1f5fc8" : "#000";
   for (std::size_t v = 0; v < views.size(); ++v) {
     const ViewDrawing& view = views[v];
     const Placement& at = places[v];

@@ -17,6 +17,6 @@ trap 'rm -rf "$work"' EXIT
 for style in lithic analysis; do
   rsvg-convert --format png --width 900 -o "$work/$style.png" "$work/$style/illustration.svg"
 done
-# Lithic: black on white, both views drawn; analysis: blue ridges over the shaded points.
+# Lithic: black on white, both views drawn; analysis: red ridges over the shaded points.
 /usr/bin/python3 "$src/tests/external/check_png.py" "$work/lithic.png" --width 900 --drawn --dark-halves --neutral
-/usr/bin/python3 "$src/tests/external/check_png.py" "$work/analysis.png" --width 900 --drawn --colour blue
+/usr/bin/python3 "$src/tests/external/check_png.py" "$work/analysis.png" --width 900 --drawn --colour red
