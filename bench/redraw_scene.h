@@ -41,7 +41,8 @@ inline std::unique_ptr<LastScene> make_last_scene() {
 // The camera ray through the target (x, 0, z) and where it lands on the cloud.
 inline Ray camera_ray(const LastScene& s, double x, double z) { return {s.eye, Vec3d(x, 0, z) - s.eye}; }
 
-// A wave from heel to toe along the side (x from -100 to 125 mm, z around 25 mm), `vertices`
+// A wave from heel to toe along the side (x from -100 to 125 mm, z from 30 down to -8 mm as the
+// last's side falls towards the toe, +-6 mm), `vertices`
 // clicks: each vertex is its ray's projection onto the cloud, its direction the ray's. `lift`
 // (spacings) raises click `moved` before it is cast, which is how the benchmarks move a vertex.
 inline DesignPolyline side_curve(const LastScene& s, int vertices, int moved = -1, double lift_spacings = 0) {
@@ -49,7 +50,7 @@ inline DesignPolyline side_curve(const LastScene& s, int vertices, int moved = -
   for (int i = 0; i < vertices; ++i) {
     const double u = static_cast<double>(i) / (vertices - 1);
     const double x = -100 + 225 * u;
-    double z = 25 + 12 * std::sin(2 * M_PI * 1.5 * u);
+    double z = 30 - 0.17 * (x + 100) + 6 * std::sin(2 * M_PI * 1.5 * u);
     if (i == moved) z += lift_spacings * s.context->spacing();
     const Ray ray = camera_ray(s, x, z);
     const ProjectionResult hit = project_point(*s.context, ray);
