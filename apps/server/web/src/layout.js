@@ -12,8 +12,11 @@ export function initLayout({ onResize = () => {} } = {}) {
   const panel = document.getElementById('panel');
   const toggle = document.getElementById('panel-toggle');
   const sections = () => Array.from(panel.querySelectorAll('details.section'));
-  // least recently opened first; at the start, the bottom sections are the first to give way
+  // least recently opened first; at the start, the bottom sections are the first to give way,
+  // and the curves (the page's main work) the last
   let recent = sections().reverse();
+  const curves = recent.find((s) => s.id === 'curves-section');
+  if (curves) recent = [...recent.filter((s) => s !== curves), curves];
 
   const overflows = () => panel.scrollHeight > panel.clientHeight + 1;
   function fit(keep = null) {
