@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The illustration of the synthetic stone tool (its ground-truth ridges as lines), in both styles
 # and with all four views, rendered by an independent renderer (rsvg-convert, librsvg) and the
-# pixels checked: both faces drawn side by side, black on white only in the lithic style, blue
+# pixels checked: both faces drawn side by side, black on white only in the lithic style, red
 # ridges over grey shading in the analysis style. Exit 77 (skipped) if a tool is missing.
 #   usage: illustration_in_rsvg.sh STONE_ILLUSTRATION_BINARY SOURCE_DIR
 set -euo pipefail
@@ -18,7 +18,7 @@ rsvg-convert --format png --width 600 -o "$work/lithic.png" "$work/lithic.svg"
 $check "$work/lithic.png" --width 600 --drawn --dark-halves --neutral
 "$draw" "$work/analysis.svg" -n 60000 --style analysis
 rsvg-convert --format png --width 600 -o "$work/analysis.png" "$work/analysis.svg"
-$check "$work/analysis.png" --width 600 --drawn --dark-halves --colour blue
+$check "$work/analysis.png" --width 600 --drawn --dark-halves --colour red
 "$draw" "$work/views.svg" -n 60000 --views left,front,right,back --labels
 rsvg-convert --format png --width 900 -o "$work/views.png" "$work/views.svg"
 $check "$work/views.png" --width 900 --drawn --dark-halves --neutral
