@@ -8,7 +8,6 @@
 #include <cloudcurves/sample/bspline_patch.h>
 #include <cloudcurves/sample/mesh_sampler.h>
 #include <cloudcurves/sample/shoe_last.h>
-#include <cloudcurves/sample/shoe_last_style.h>
 #include <cloudcurves/sample/stone_tool.h>
 
 #include <cstdio>
@@ -64,8 +63,7 @@ sample::ShoeLast make_last(const SampleCommandOptions& o) {
 }
 
 std::size_t write_style_design(const std::string& path, const sample::ShoeLast& last) {
-  std::vector<app::NamedDesign> design;
-  for (sample::StyleDesign& d : sample::shoe_last_style_design(last)) design.push_back({d.id, std::move(d.polyline)});
+  const std::vector<app::NamedDesign> design = app::style_lines_design(last);
   write_file_atomically(path, app::design_text(design));
   return design.size();
 }

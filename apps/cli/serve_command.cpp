@@ -9,7 +9,6 @@
 #ifdef CLOUDCURVES_HAVE_SERVER
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/sample/shoe_last.h>
-#include <cloudcurves/sample/shoe_last_style.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -91,9 +90,7 @@ int run_serve(const ServeCommandOptions& o, const GlobalOptions& global) {
     sampling.points = kSampleLastPoints;
     loaded.cloud = sample::sample_shoe_last(last, sampling);
     if (design.empty()) {
-      std::vector<app::NamedDesign> lines;
-      for (sample::StyleDesign& d : sample::shoe_last_style_design(last)) lines.push_back({d.id, std::move(d.polyline)});
-      design = app::design_json(lines).dump();
+      design = app::design_json(app::style_lines_design(last)).dump();
       design_source = "the sample last's style lines";
     }
   } else {

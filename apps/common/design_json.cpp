@@ -1,5 +1,7 @@
 #include "design_json.h"
 
+#include <cloudcurves/sample/shoe_last_style.h>
+
 #include <cmath>
 
 namespace cloudcurves::app {
@@ -15,6 +17,12 @@ nlohmann::json rounded(const Vec3d& p) {
 }
 
 }  // namespace
+
+std::vector<NamedDesign> style_lines_design(const sample::ShoeLast& last) {
+  std::vector<NamedDesign> design;
+  for (sample::StyleDesign& d : sample::shoe_last_style_design(last)) design.push_back({d.id, std::move(d.polyline)});
+  return design;
+}
 
 nlohmann::json design_json(const std::vector<NamedDesign>& design) {
   nlohmann::json list = nlohmann::json::array();
