@@ -9,6 +9,8 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <algorithm>
+#include <numeric>
 #include <random>
 
 #include "support/crease_truth.h"
@@ -317,10 +319,9 @@ TEST(ThinShapes, SheetEightSpacingsThickHasOutwardNormals) {
 }
 
 TEST(Pose, LinesOfARotatedCloudAreTheRotatedLines) {
-  // The same lines within 3 spacings (measured 0.96-0.97), and most of their length within one
-  // (0.76-0.80): where the side planes meet, a line lies on the crease whatever the pose; near the
-  // gear's corners and on the extensions it runs through samples, which another pose picks
-  // differently by a spacing or two.
+  // The lines are grown in an order that does not follow the pose (features.md, "canonical
+  // order"), so a rotated cloud differs from the original only by the rounding of its float
+  // coordinates: the same lines within half a spacing (measured 1.00 in all three poses).
   const TriangleMesh gear = gear_mesh();
   const Cloud base = sampled_mesh(gear, 40000, 12);
   const Extraction original = extract(base);
@@ -335,13 +336,26 @@ TEST(Pose, LinesOfARotatedCloudAreTheRotatedLines) {
     for (Vec3f& p : moved.points) p = (rot * (base.origin + p.cast<double>()) + shift).cast<float>();
     const Extraction rotated = extract(moved);
     const test::RidgeScore s = agreement(original, rotated, [&](const Vec3d& p) { return Vec3d(rot.transpose() * (p - shift)); },
-                                        3 * original.spacing);
+                                        0.5 * original.spacing);
     SCOPED_TRACE(trial);
     EXPECT_GE(test::f1(s), 0.95) << s.precision << " " << s.recall;
-    const test::RidgeScore close = agreement(original, rotated, [&](const Vec3d& p) { return Vec3d(rot.transpose() * (p - shift)); },
-                                            original.spacing);
-    EXPECT_GE(test::f1(close), 0.7) << close.precision << " " << close.recall;
   }
+}
+
+TEST(Pose, PointsReadInAnotherOrderGiveTheSameLines) {
+  const TriangleMesh gear = gear_mesh();
+  const Cloud base = sampled_mesh(gear, 40000, 12);
+  Cloud shuffled = base;
+  std::vector<std::size_t> order(base.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::shuffle(order.begin(), order.end(), std::mt19937_64(8));
+  for (std::size_t k = 0; k < order.size(); ++k) shuffled.points[k] = base.points[order[k]];
+  shuffled.fields.clear();
+  Cloud plain = base;
+  plain.fields.clear();
+  const Extraction a = extract(plain), b = extract(shuffled);
+  auto identity = [](const Vec3d& p) { return p; };
+  EXPECT_GE(test::f1(agreement(a, b, identity, 0.1 * a.spacing)), 0.999);
 }
 
 TEST(StrayPoints, OneFarPointOrAFewChangeNoLine) {
@@ -362,13 +376,15 @@ TEST(StrayPoints, OneFarPointOrAFewChangeNoLine) {
     EXPECT_GE(test::f1(agreement(clean, r, identity, 0.5 * clean.spacing)), 0.98);
   }
   // 0.1% of the points scattered through the part's box and around it: most are left out; the
-  // few that land within a spacing or two of the surface stay and nudge the estimates there, so
-  // the lines are the same within 3 spacings but not all within half of one (F1 0.74 there).
+  // few that land within a spacing or two of the surface stay and nudge the estimates there. They
+  // also move the median spacing by about 2e-4, which the spacing's steps of 1/64 octave absorb
+  // (unrounded, every radius moved and the lines agreed to 0.97 within half a spacing).
   Cloud with = base;
   std::mt19937_64 random(6);
   std::uniform_real_distribution<float> u(-30, 30);
   for (std::size_t k = 0; k < base.size() / 1000; ++k) with.points.push_back(Vec3f(u(random), u(random), u(random) / 3));
   const Extraction r = extract(with);
   EXPECT_GE(r.outliers, base.size() / 2000);
-  EXPECT_GE(test::f1(agreement(clean, r, identity, 3 * clean.spacing)), 0.97) << r.outliers << " left out";
+  EXPECT_DOUBLE_EQ(r.spacing, clean.spacing);
+  EXPECT_GE(test::f1(agreement(clean, r, identity, 0.5 * clean.spacing)), 0.98) << r.outliers << " left out";  // 0.997
 }

@@ -1,6 +1,7 @@
 #include <cloudcurves/estimate/curvature.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/input_order.h>
 #include <cloudcurves/core/format.h>
 #include <cloudcurves/estimate/neighbours.h>
 #include <cloudcurves/estimate/normals.h>
@@ -74,7 +75,7 @@ CurvatureField estimate_curvature(const Cloud& cloud, const KdTree& tree, const 
   SmoothingOptions smoothing = options.smoothing;
   if (options.adaptive_smoothing) {
     const double spacing = median_spacing(tree);
-    out.noise_ratio = spacing > 0 ? noise_ratio(points, neighbours, spacing) : 0;
+    out.noise_ratio = spacing > 0 ? noise_ratio(points, neighbours, spacing, in_input_order(cloud)) : 0;
     smoothing.iterations = smoothing_for_noise(out.noise_ratio);
   }
   out.smoothing_iterations = smoothing.iterations;

@@ -1,6 +1,7 @@
 #include <cloudcurves/estimate/denoise.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/input_order.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -146,15 +147,19 @@ Vec3d on_weighted_quadric(const std::vector<Vec3d>& pts, const std::vector<doubl
 
 }  // namespace
 
-NoiseSigma noise_sigma(const KdTree& tree, double spacing, const std::vector<std::uint8_t>& skip) {
+NoiseSigma noise_sigma(const KdTree& tree, double spacing, const std::vector<std::uint8_t>& skip,
+                       const std::vector<std::uint32_t>& order) {
   if (!(spacing > 0) || !std::isfinite(spacing))
     throw Error("noise_sigma: spacing=" + estimate_detail::num(spacing) + " must be positive and finite");
   const std::size_t n = tree.size();
   if (!skip.empty() && skip.size() != n)
     throw Error("noise_sigma: " + std::to_string(skip.size()) + " skip flags for " + std::to_string(n) + " points");
+  // Strided in input order, not in the tree's (axis-bound) order: the same sample in any pose.
   std::vector<std::uint32_t> kept;
-  for (std::uint32_t i = 0; i < n; ++i)
+  for (std::uint32_t i : order.empty() ? in_input_order(tree.cloud()) : order) {
+    if (i >= n) throw Error("noise_sigma: point " + std::to_string(i) + " of the order is outside the cloud");
     if (!skipped(skip, i)) kept.push_back(i);
+  }
   std::vector<std::uint32_t> sample;
   const std::size_t stride = std::max<std::size_t>(1, kept.size() / 4096);
   for (std::size_t s = 0; s < kept.size(); s += stride) sample.push_back(kept[s]);

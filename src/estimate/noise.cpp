@@ -12,17 +12,25 @@
 
 namespace cloudcurves {
 
-double noise_ratio(const std::vector<Vec3f>& points, const NeighbourIndices& neighbours, double spacing) {
+double noise_ratio(const std::vector<Vec3f>& points, const NeighbourIndices& neighbours, double spacing,
+                   const std::vector<std::uint32_t>& order) {
   if (!(spacing > 0) || !std::isfinite(spacing))
     throw Error("noise_ratio: spacing=" + estimate_detail::num(spacing) + " must be positive and finite");
   const std::size_t n = neighbours.size();
   if (n == 0 || neighbours.k < 2) return 0;
+  if (!order.empty() && order.size() != n)
+    throw Error("noise_ratio: " + std::to_string(order.size()) + " entries in the order for " + std::to_string(n) + " points");
   const std::size_t stride = std::max<std::size_t>(1, n / 20000);
   const std::size_t k = std::min<std::size_t>(16, neighbours.k);
   std::vector<double> rms((n + stride - 1) / stride, 0);
+  std::vector<std::uint32_t> pick;
+  if (!order.empty()) {
+    for (std::size_t s = 0; s < rms.size(); ++s) pick.push_back(order[s * stride]);
+    std::sort(pick.begin(), pick.end());  // the same set, fitted in storage order (faster)
+  }
 #pragma omp parallel for schedule(static)
   for (std::int64_t s = 0; s < static_cast<std::int64_t>(rms.size()); ++s) {
-    const std::size_t i = static_cast<std::size_t>(s) * stride;
+    const std::size_t i = order.empty() ? static_cast<std::size_t>(s) * stride : pick[static_cast<std::size_t>(s)];
     std::uint32_t members[17];
     members[0] = static_cast<std::uint32_t>(i);
     std::copy(neighbours.row(i), neighbours.row(i) + k, members + 1);

@@ -1,6 +1,7 @@
 #include <cloudcurves/estimate/orientation.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/input_order.h>
 
 #include <algorithm>
 #include <array>
@@ -108,10 +109,14 @@ std::uint32_t propagate(const std::vector<Vec3f>& points, std::vector<Vec3f>& no
 }
 
 // Members of each component, in point order.
-std::vector<std::vector<std::uint32_t>> members_of(const std::vector<std::uint32_t>& component, std::size_t count) {
+// Each component's points, listed in `order` (all stored indices), or in index order.
+std::vector<std::vector<std::uint32_t>> members_of(const std::vector<std::uint32_t>& component, std::size_t count,
+                                                   const std::vector<std::uint32_t>* order = nullptr) {
   std::vector<std::vector<std::uint32_t>> members(count);
-  for (std::uint32_t i = 0; i < component.size(); ++i)
+  for (std::uint32_t s = 0; s < component.size(); ++s) {
+    const std::uint32_t i = order ? (*order)[s] : s;
     if (component[i] != kNone) members[component[i]].push_back(i);
+  }
   return members;
 }
 
@@ -164,11 +169,13 @@ bool orient_component(const std::vector<Vec3f>& points, std::vector<Vec3f>& norm
 // The rays' scale: twice the median distance from a point to its nearest kept neighbour (a ray
 // through a hole of a random sampling passes that close to a point in all but a few per cent of
 // crossings, and a noisy layer reads as one surface).
-double ray_band(const std::vector<Vec3f>& points, const KeptNeighbours& graph) {
+double ray_band(const std::vector<Vec3f>& points, const KeptNeighbours& graph, const std::vector<std::uint32_t>& order) {
   std::vector<float> nearest;
   const std::size_t n = points.size(), step = std::max<std::size_t>(1, n / 100000);
-  for (std::size_t i = 0; i < n; i += step)
+  for (std::size_t s = 0; s < n; s += step) {
+    const std::uint32_t i = order[s];
     if (graph.count(i) > 0) nearest.push_back((points[graph.row(i)[0]] - points[i]).norm());
+  }
   if (nearest.empty()) return 0;
   const auto mid = nearest.begin() + static_cast<std::ptrdiff_t>(nearest.size() / 2);
   std::nth_element(nearest.begin(), mid, nearest.end());
@@ -185,11 +192,13 @@ bool orient_by_visibility(const std::vector<Vec3f>& points, std::vector<Vec3f>& 
   // Regions: no edge whose normals or elevation differ by more than about 15 degrees.
   const int region_bucket = static_cast<int>(0.26f * (kBuckets - 0.001f));
   const std::uint32_t regions = propagate(points, normals, graph, component, region_bucket, 0, progress, 0.0, 0.3);
-  std::vector<std::vector<std::uint32_t>> members = members_of(component, regions);
+  // Samples (the band's, each region's voters) are taken in input order: the same in any pose.
+  const std::vector<std::uint32_t> order = in_input_order(tree.cloud());
+  std::vector<std::vector<std::uint32_t>> members = members_of(component, regions, &order);
 
   estimate_detail::RayField field;
   field.tree = &tree;
-  field.band = ray_band(points, graph);
+  field.band = ray_band(points, graph, order);
   const Box3d box = bounding_box(tree.cloud());
   field.centre = 0.5 * (box.min + box.max);
   field.radius = 0.5 * box.diagonal();

@@ -3,12 +3,49 @@
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/core/format.h>
 
+#include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <string>
 
 namespace cloudcurves {
 
 namespace {
+
+// The kept points (cloud indices) by distance from their centroid, nearest first; equal
+// distances (copies of a point) in cloud order. Rotating, moving or scaling the cloud, or
+// reading its points in another order, gives the same order, where any order following the
+// world axes (a sort by x, a k-d tree's leaves) changes with the pose.
+std::vector<std::uint32_t> canonical_order(const Cloud& cloud, const std::vector<std::uint8_t>& drop) {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  std::size_t count = 0;
+  for (std::uint32_t i = 0; i < cloud.size(); ++i)
+    if (!drop[i]) {
+      centre += cloud.points[i].cast<double>();
+      ++count;
+    }
+  if (count == 0) return {};
+  centre /= static_cast<double>(count);
+  std::vector<std::pair<double, std::uint32_t>> keyed;
+  keyed.reserve(count);
+  for (std::uint32_t i = 0; i < cloud.size(); ++i)
+    if (!drop[i]) keyed.emplace_back((cloud.points[i].cast<double>() - centre).squaredNorm(), i);
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<std::uint32_t> out(count);
+  for (std::size_t r = 0; r < count; ++r) out[r] = keyed[r].second;
+  return out;
+}
+
+// The spacing rounded to a step of 1/64 octave (1.1%). Every length of the lines is a multiple
+// of it, and each is a threshold somewhere (a radius, a slice): a few stray points left in move
+// the median spacing by about 1e-4, which, unrounded, moves every radius and tips choices all
+// over the cloud; rounded, it almost never changes. Powers of two stay exact, so scaling the
+// cloud by 2 scales the lines exactly.
+double in_steps(double spacing) {
+  if (!(spacing > 0) || !std::isfinite(spacing)) return spacing;
+  return std::exp2(std::round(std::log2(spacing) * 64) / 64);
+}
 
 bool same(const CurvatureOptions& a, const CurvatureOptions& b) {
   const SmoothingOptions &s = a.smoothing, &t = b.smoothing;
@@ -32,6 +69,9 @@ FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const F
                 " points, all at one place?): no lines can be found");
   std::vector<std::uint8_t> drop(n, 0);
   if (cleaning.remove_outliers) drop = find_outliers(tree, all_spacing, cleaning.outliers);
+  canonical_ = canonical_order(cloud, drop);
+  dropped_ = n - canonical_.size();
+  if (canonical_.size() < 2) throw Error("features: fewer than 2 points are left after leaving out stray points");
   const Cloud* source = &cloud;
   Cloud moved;
   if (cleaning.denoise) {
@@ -43,7 +83,7 @@ FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const F
     if (cleaning.noise_sigma > 0) {
       noise_.sigma = cleaning.noise_sigma;
     } else {
-      noise_ = noise_sigma(tree, all_spacing, drop);
+      noise_ = noise_sigma(tree, all_spacing, drop, canonical_);
     }
     if (noise_.sigma > cleaning.denoise_min_spacings * all_spacing) {
       DenoiseOptions denoising = cleaning.denoising;
@@ -54,32 +94,37 @@ FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const F
       denoised_ = true;
     }
   }
-  std::vector<std::uint32_t> sorted;
-  for (std::uint32_t i = 0; i < n; ++i)
-    if (!drop[i]) sorted.push_back(i);
-  dropped_ = n - sorted.size();
-  if (sorted.size() < 2) throw Error("features: fewer than 2 points are left after leaving out stray points");
-  // The working cloud holds the kept points in an order of their own, sorted by position and
-  // then indexed, so that the lines depend on the points alone: not on their order in the file,
-  // nor on how a stray point reshaped the caller's tree.
-  std::stable_sort(sorted.begin(), sorted.end(), [&](std::uint32_t a, std::uint32_t b) {
-    const Vec3f &p = cloud.points[a], &q = cloud.points[b];
-    return p.x() != q.x() ? p.x() < q.x() : p.y() != q.y() ? p.y() < q.y() : p.z() < q.z();
-  });
+  if (dropped_ == 0 && !denoised_) {
+    // Nothing left out or moved: the estimates run on the caller's cloud and tree.
+    estimated_cloud_ = &cloud;
+    estimated_tree_ = &tree;
+    kept_.resize(n);
+    std::iota(kept_.begin(), kept_.end(), 0u);
+    work_of_rank_ = canonical_;
+    spacing_ = in_steps(all_spacing);
+    return;
+  }
+  // The working cloud is stored in its tree's order, for speed; its input order is the canonical
+  // one, so that its strided samples are canonical too.
   work_.origin = cloud.origin;
-  work_.points.reserve(sorted.size());
-  for (std::uint32_t i : sorted) work_.points.push_back(source->points[i]);
+  work_.points.reserve(canonical_.size());
+  for (std::uint32_t i : canonical_) work_.points.push_back(source->points[i]);
   if (cloud.has_normals()) {
-    work_.normals.reserve(sorted.size());
-    for (std::uint32_t i : sorted) work_.normals.push_back(cloud.normals[i]);
+    work_.normals.reserve(canonical_.size());
+    for (std::uint32_t i : canonical_) work_.normals.push_back(cloud.normals[i]);
   }
   work_tree_ = std::make_unique<KdTree>(index_cloud(work_));
+  estimated_cloud_ = &work_;
+  estimated_tree_ = work_tree_.get();
   kept_.resize(work_.size());
-  for (std::size_t w = 0; w < work_.size(); ++w) kept_[w] = sorted[work_.input_order[w]];
-  work_.input_order.clear();  // the map back is kept_
-  // The same points give the same spacing; only dropping or moving some can change it.
-  spacing_ = dropped_ == 0 && !denoised_ ? all_spacing : median_spacing(*work_tree_);
+  work_of_rank_.resize(work_.size());
+  for (std::size_t w = 0; w < work_.size(); ++w) {
+    kept_[w] = canonical_[work_.input_order[w]];
+    work_of_rank_[work_.input_order[w]] = static_cast<std::uint32_t>(w);
+  }
+  spacing_ = median_spacing(*work_tree_);
   if (!(spacing_ > 0)) spacing_ = all_spacing;
+  spacing_ = in_steps(spacing_);
 }
 
 FeaturePipeline::~FeaturePipeline() = default;
@@ -87,7 +132,7 @@ FeaturePipeline::~FeaturePipeline() = default;
 const CurvatureField& FeaturePipeline::field(const CurvatureOptions& options, const ProgressFn& progress) {
   if (!field_ || !field_options_ || !same(*field_options_, options)) {
     field_.reset();
-    field_ = estimate_curvature(work_, *work_tree_, options, progress);
+    field_ = estimate_curvature(*estimated_cloud_, *estimated_tree_, options, progress);
     field_options_ = options;
   }
   return *field_;
@@ -95,7 +140,7 @@ const CurvatureField& FeaturePipeline::field(const CurvatureOptions& options, co
 
 SigmaChoice FeaturePipeline::automatic_sigma(const CurvatureOptions& estimate, const AutomaticSigmaOptions& options) {
   const CurvatureField& f = field(estimate);
-  const FeatureInput input{work_.size(), work_.points.data(), f.k1.data(), f.k2.data(),
+  const FeatureInput input{estimated_cloud_->size(), estimated_cloud_->points.data(), f.k1.data(), f.k2.data(),
                            f.d1.data(), f.d2.data(), f.kept.spacing.data()};
   return cloudcurves::automatic_sigma(input, spacing_, options);
 }
@@ -104,11 +149,31 @@ FeatureLines FeaturePipeline::extract(const CurvatureOptions& estimate, const Fe
                                       const ProgressFn& progress) {
   validate(lines, "features");
   const CurvatureField& f = field(estimate, progress);
-  const FeatureInput input{work_.size(), work_.points.data(), f.k1.data(), f.k2.data(),
-                           f.d1.data(), f.d2.data(), f.kept.spacing.data()};
-  FeatureLines result = extract_feature_lines(input, *work_tree_, spacing_, lines, progress);
+  // The lines are grown over the points in canonical order, with a tree of their own: every
+  // choice the growing and cleaning make between equals (which crest point, which edge of a
+  // short cycle, which end is extended first) goes by index, so it must be an index that does
+  // not follow the pose.
+  const Cloud& work = *estimated_cloud_;
+  const std::size_t m = work.size();
+  if (!canonical_tree_) {
+    canonical_cloud_.points.resize(m);
+    for (std::size_t r = 0; r < m; ++r) canonical_cloud_.points[r] = work.points[work_of_rank_[r]];
+    canonical_tree_ = std::make_unique<KdTree>(canonical_cloud_);
+  }
+  std::vector<float> k1(m), k2(m), reach(m);
+  std::vector<Vec3f> d1(m), d2(m);
+  for (std::size_t r = 0; r < m; ++r) {
+    const std::uint32_t w = work_of_rank_[r];
+    k1[r] = f.k1[w];
+    k2[r] = f.k2[w];
+    d1[r] = f.d1[w];
+    d2[r] = f.d2[w];
+    reach[r] = f.kept.spacing[w];
+  }
+  const FeatureInput input{m, canonical_cloud_.points.data(), k1.data(), k2.data(), d1.data(), d2.data(), reach.data()};
+  FeatureLines result = extract_feature_lines(input, *canonical_tree_, spacing_, lines, progress);
   for (FeatureLine& line : result.lines)
-    for (std::uint32_t& p : line.points) p = kept_[p];
+    for (std::uint32_t& p : line.points) p = canonical_[p];
   return result;
 }
 

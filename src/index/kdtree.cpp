@@ -1,6 +1,7 @@
 #include <cloudcurves/index/kdtree.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/input_order.h>
 #include <cloudcurves/core/format.h>
 
 #include <algorithm>
@@ -213,10 +214,18 @@ std::vector<double> distinct_nearest(const KdTree& tree, std::size_t max_samples
   if (max_samples == 0) throw Error(std::string(function) + ": max_samples=0");
   const std::size_t samples = std::min(n, max_samples);
   const auto& points = tree.cloud().points;
+  // A subset is strided in input order, not in the tree's (axis-bound) order: the same points
+  // whatever the pose.
+  std::vector<std::uint32_t> pick;
+  if (samples < n) {
+    const std::vector<std::uint32_t> order = in_input_order(tree.cloud());
+    for (std::size_t s = 0; s < samples; ++s) pick.push_back(order[(s * n) / samples]);
+    std::sort(pick.begin(), pick.end());  // queried in storage order, which is faster
+  }
   std::vector<double> nearest(samples, -1);
 #pragma omp parallel for schedule(static)
   for (std::size_t s = 0; s < samples; ++s) {
-    const std::size_t i = samples == n ? s : (s * n) / samples;
+    const std::size_t i = samples == n ? s : pick[s];
     // The nearest point at a positive distance among the 16 nearest (more copies than that of one
     // point are not counted: the sample is then dropped).
     std::uint32_t idx[16];

@@ -25,8 +25,11 @@ struct NoiseSigma {
 // Gaussian noise would be (structure the quadric cannot follow only adds to a residual). R starts
 // at 2.5 spacings and then follows 4 x the noise found, until it settles (at most 8 rounds, R at
 // most 16 spacings): a small R under large noise sees a blob and reads too little noise.
-// Deterministic. Throws Error for a spacing that is not positive and finite.
-NoiseSigma noise_sigma(const KdTree& tree, double spacing, const std::vector<std::uint8_t>& skip = {});
+// The points are sampled in `order` (stored indices; empty: the cloud's input order), so that
+// the sample does not follow the tree's reordering. Deterministic. Throws Error for a spacing
+// that is not positive and finite or an order of the wrong size.
+NoiseSigma noise_sigma(const KdTree& tree, double spacing, const std::vector<std::uint8_t>& skip = {},
+                       const std::vector<std::uint32_t>& order = {});
 
 struct DenoiseOptions {
   double sigma = 0;            // the noise (noise_sigma), cloud units; > 0

@@ -72,9 +72,12 @@ class FeaturePipeline {
   const NoiseSigma& noise() const { return noise_; }  // sigma 0 with cleaning.denoise off
   bool denoised() const { return denoised_; }
 
-  // The kept points as the estimates see them (moved onto their planes when denoised; in an order of their own, sorted and indexed, so
-  // that nothing depends on the input's order), with the map back to cloud() indices.
-  const Cloud& working_cloud() const { return work_; }
+  // The kept points as the estimates see them, with the map back to cloud() indices: cloud()
+  // itself when no point was left out or moved; otherwise a copy of the kept points (moved onto
+  // their planes when denoised) in its own tree's order, whose input_order is the canonical one
+  // (by distance from their centroid), so that its samples depend neither on the input's order
+  // nor on the pose.
+  const Cloud& working_cloud() const { return *estimated_cloud_; }
   const std::vector<std::uint32_t>& kept_to_cloud() const { return kept_; }
 
   // The estimates of the working cloud's points, computed on first use and again only when
@@ -102,9 +105,15 @@ class FeaturePipeline {
 
  private:
   const Cloud& cloud_;
-  Cloud work_;                             // the kept points, sorted and indexed
+  Cloud work_;                             // the kept points in their tree's order
   std::unique_ptr<KdTree> work_tree_;
+  const Cloud* estimated_cloud_ = nullptr;  // work_ and its tree, or the caller's cloud and tree
+  const KdTree* estimated_tree_ = nullptr;  // when no point was left out or moved
   std::vector<std::uint32_t> kept_;        // working index -> cloud index
+  std::vector<std::uint32_t> canonical_;   // canonical rank -> cloud index (see extract)
+  std::vector<std::uint32_t> work_of_rank_;  // canonical rank -> working index
+  Cloud canonical_cloud_;                  // the working points in canonical order, and their tree
+  std::unique_ptr<KdTree> canonical_tree_;
   std::size_t dropped_ = 0;
   double spacing_ = 0;
   NoiseSigma noise_;
