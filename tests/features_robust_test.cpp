@@ -3,6 +3,7 @@
 // sheet (orientation across a sharp rim), any pose, and stray points. The ground truth of the
 // gear is its mesh's sharp edges, as in the crease benchmark.
 #include <cloudcurves/features/feature_pipeline.h>
+#include <cloudcurves/estimate/outliers.h>
 #include "support/analytic.h"
 #include <cloudcurves/sample/mesh_sampler.h>
 #include <gtest/gtest.h>
@@ -387,4 +388,29 @@ TEST(StrayPoints, OneFarPointOrAFewChangeNoLine) {
   EXPECT_GE(r.outliers, base.size() / 2000);
   EXPECT_DOUBLE_EQ(r.spacing, clean.spacing);
   EXPECT_GE(test::f1(agreement(clean, r, identity, 0.5 * clean.spacing)), 0.98) << r.outliers << " left out";  // 0.997
+}
+
+TEST(StrayPoints, OnePassGivesTheFlagsAndTheMedianSpacingOfAllPoints) {
+  // find_stray_points takes the spacing from the test's own neighbours: the same flags as
+  // find_outliers, and the median nearest distinct distance over every point, brute force.
+  const TriangleMesh gear = gear_mesh();
+  Cloud c = sampled_mesh(gear, 3000, 14);
+  c.fields.clear();
+  c.points.push_back(c.points[5]);  // a copy: its nearest distinct point is another one
+  c.points.push_back(Vec3f(0, 0, 40));  // hovering far off the gear
+  const KdTree tree(c);
+  const StrayPoints s = find_stray_points(tree);
+  std::vector<double> nearest;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    double best = INFINITY;
+    for (std::size_t j = 0; j < c.size(); ++j) {
+      const double d = (c.points[i] - c.points[j]).cast<double>().norm();
+      if (d > 0) best = std::min(best, d);
+    }
+    nearest.push_back(best);
+  }
+  std::nth_element(nearest.begin(), nearest.begin() + static_cast<std::ptrdiff_t>(nearest.size() / 2), nearest.end());
+  EXPECT_NEAR(s.spacing, nearest[nearest.size() / 2], 1e-6 * s.spacing);
+  EXPECT_EQ(s.outlier, find_outliers(tree, s.spacing));
+  EXPECT_EQ(s.outlier.back(), 1);
 }

@@ -65,6 +65,38 @@ TEST(KdTree, RadiusMatchesBruteForce) {
   EXPECT_THROW(tree.radius(Vec3f::Zero(), std::nanf("")), Error);
 }
 
+TEST(KdTree, UnorderedRadiusFindsTheSamePoints) {
+  const Cloud cloud = random_cloud(4000, 9);
+  const KdTree tree(cloud);
+  test::Rng rng(10);
+  std::vector<Neighbour> sorted, unordered;
+  for (int q = 0; q < 100; ++q) {
+    const Vec3f query(rng.uniform(0, 10), rng.uniform(0, 10), rng.uniform(0, 10));
+    const float r = static_cast<float>(rng.uniform(0.1, 2.0));
+    tree.radius(query, r, sorted);
+    tree.radius_unordered(query, r, unordered);
+    std::sort(unordered.begin(), unordered.end(), [](const Neighbour& a, const Neighbour& b) {
+      return a.dist2 < b.dist2 || (a.dist2 == b.dist2 && a.index < b.index);
+    });
+    ASSERT_EQ(unordered.size(), sorted.size());
+    for (std::size_t i = 0; i < sorted.size(); ++i) {
+      EXPECT_EQ(unordered[i].index, sorted[i].index);
+      EXPECT_EQ(unordered[i].dist2, sorted[i].dist2);
+    }
+  }
+  EXPECT_THROW(tree.radius_unordered(Vec3f::Zero(), -1.f, unordered), Error);
+}
+
+TEST(KdTree, StridedSpacingSamplesFollowTheInputOrder) {
+  // A subset of the points is strided in the order they were read, so reordering the cloud for
+  // its tree (which follows the axes, so the pose) samples the same points.
+  Cloud a = random_cloud(5000, 11);
+  Cloud b = a;
+  const KdTree plain(a);
+  const KdTree reordered = index_cloud(b);
+  EXPECT_EQ(median_spacing(plain, 700), median_spacing(reordered, 700));
+}
+
 TEST(KdTree, KnnAllExcludesSelfAndMatchesBruteForce) {
   const Cloud cloud = random_cloud(1500, 11);
   const KdTree tree(cloud);

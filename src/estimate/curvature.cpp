@@ -44,6 +44,8 @@ void validate(const CurvatureOptions& o, const char* function) {
     throw Error(f + ": select_angle_deg=" + format_number(o.select_angle_deg) + " is outside [0, 180)");
   validate(o.smoothing, function);
   validate(o.fit, function);
+  if (!(o.spacing >= 0) || !std::isfinite(o.spacing))
+    throw Error(f + ": spacing=" + format_number(o.spacing) + " must be >= 0 and finite (0: measured)");
   if (o.orientation.method == OrientationMethod::viewpoint && !o.orientation.viewpoint.allFinite())
     throw Error(f + ": the orientation viewpoint is not finite");
 }
@@ -74,7 +76,7 @@ CurvatureField estimate_curvature(const Cloud& cloud, const KdTree& tree, const 
   out.seconds.selection = clock.lap();
   SmoothingOptions smoothing = options.smoothing;
   if (options.adaptive_smoothing) {
-    const double spacing = median_spacing(tree);
+    const double spacing = options.spacing > 0 ? options.spacing : median_spacing(tree);
     out.noise_ratio = spacing > 0 ? noise_ratio(points, neighbours, spacing, in_input_order(cloud)) : 0;
     smoothing.iterations = smoothing_for_noise(out.noise_ratio);
   }

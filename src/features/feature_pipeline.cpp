@@ -53,7 +53,7 @@ bool same(const CurvatureOptions& a, const CurvatureOptions& b) {
          s.method == t.method && s.lambda == t.lambda && s.mu == t.mu && s.sigma_ratio == t.sigma_ratio &&
          a.fit_normals == b.fit_normals && a.orientation.method == b.orientation.method &&
          a.orientation.viewpoint == b.orientation.viewpoint && a.fit.min_neighbours == b.fit.min_neighbours &&
-         a.fit.min_normal_cos == b.fit.min_normal_cos;
+         a.fit.min_normal_cos == b.fit.min_normal_cos && a.spacing == b.spacing;
 }
 
 }  // namespace
@@ -63,12 +63,19 @@ FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const F
   if (&tree.cloud() != &cloud) throw Error("FeaturePipeline: the k-d tree was built over another cloud");
   if (cleaning.remove_outliers) validate(cleaning.outliers, "features");
   const std::size_t n = cloud.size();
-  const double all_spacing = n >= 2 ? median_spacing(tree) : 0;
+  // The spacing of all points comes with the stray-point test's neighbours.
+  std::vector<std::uint8_t> drop(n, 0);
+  double all_spacing = 0;
+  if (cleaning.remove_outliers && n >= 2) {
+    StrayPoints stray = find_stray_points(tree, cleaning.outliers);
+    drop = std::move(stray.outlier);
+    all_spacing = stray.spacing;
+  } else if (n >= 2) {
+    all_spacing = median_spacing(tree);
+  }
   if (!(all_spacing > 0))
     throw Error("features: the cloud has no point spacing (" + std::to_string(n) +
                 " points, all at one place?): no lines can be found");
-  std::vector<std::uint8_t> drop(n, 0);
-  if (cleaning.remove_outliers) drop = find_outliers(tree, all_spacing, cleaning.outliers);
   canonical_ = canonical_order(cloud, drop);
   dropped_ = n - canonical_.size();
   if (canonical_.size() < 2) throw Error("features: fewer than 2 points are left after leaving out stray points");
@@ -101,6 +108,7 @@ FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const F
     kept_.resize(n);
     std::iota(kept_.begin(), kept_.end(), 0u);
     work_of_rank_ = canonical_;
+    estimate_spacing_ = all_spacing;
     spacing_ = in_steps(all_spacing);
     return;
   }
@@ -122,9 +130,9 @@ FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const F
     kept_[w] = canonical_[work_.input_order[w]];
     work_of_rank_[work_.input_order[w]] = static_cast<std::uint32_t>(w);
   }
-  spacing_ = median_spacing(*work_tree_);
-  if (!(spacing_ > 0)) spacing_ = all_spacing;
-  spacing_ = in_steps(spacing_);
+  estimate_spacing_ = median_spacing(*work_tree_);
+  if (!(estimate_spacing_ > 0)) estimate_spacing_ = all_spacing;
+  spacing_ = in_steps(estimate_spacing_);
 }
 
 FeaturePipeline::~FeaturePipeline() = default;
@@ -132,7 +140,9 @@ FeaturePipeline::~FeaturePipeline() = default;
 const CurvatureField& FeaturePipeline::field(const CurvatureOptions& options, const ProgressFn& progress) {
   if (!field_ || !field_options_ || !same(*field_options_, options)) {
     field_.reset();
-    field_ = estimate_curvature(*estimated_cloud_, *estimated_tree_, options, progress);
+    CurvatureOptions known = options;
+    if (!(known.spacing > 0)) known.spacing = estimate_spacing_;  // measured already
+    field_ = estimate_curvature(*estimated_cloud_, *estimated_tree_, known, progress);
     field_options_ = options;
   }
   return *field_;

@@ -76,7 +76,7 @@ std::vector<float> feature_prominence(const FeatureInput& input, const KdTree& t
       const auto i = static_cast<std::size_t>(s);
       const float k = kappa[i];
       if (!(std::abs(k) >= candidate)) continue;
-      tree.radius(input.positions[i], outer, found);
+      tree.radius_unordered(input.positions[i], outer, found);  // a median: order-free
       ring.clear();
       for (const Neighbour& f : found)
         if (f.dist2 >= inner2 && std::isfinite(kappa[f.index])) ring.push_back(kappa[f.index]);

@@ -83,15 +83,20 @@ std::vector<Neighbour> KdTree::knn(const Vec3f& query, std::size_t k) const {
   return out;
 }
 
-void KdTree::radius(const Vec3f& query, float radius, std::vector<Neighbour>& out) const {
+void KdTree::radius_unordered(const Vec3f& query, float radius, std::vector<Neighbour>& out) const {
   if (!(radius >= 0)) throw Error("KdTree::radius: radius=" + format_number(radius) + " must be >= 0");
-  std::vector<std::pair<std::uint32_t, float>> matches;
+  thread_local std::vector<std::pair<std::uint32_t, float>> matches;  // reused: no allocation per query
+  matches.clear();
   nanoflann::SearchParams params;
-  params.sorted = true;
+  params.sorted = false;
   impl_->tree.radiusSearch(query.data(), radius * radius, matches, params);
   out.resize(matches.size());
   for (std::size_t i = 0; i < matches.size(); ++i) out[i] = {matches[i].first, matches[i].second};
-  // nanoflann's sort is not stable for equal distances: order ties by index so results are unique.
+}
+
+void KdTree::radius(const Vec3f& query, float radius, std::vector<Neighbour>& out) const {
+  radius_unordered(query, radius, out);
+  // One sort, with ties by index so that results are unique (nanoflann's own is not stable).
   std::sort(out.begin(), out.end(), [](const Neighbour& a, const Neighbour& b) {
     return a.dist2 < b.dist2 || (a.dist2 == b.dist2 && a.index < b.index);
   });

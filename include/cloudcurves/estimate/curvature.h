@@ -32,6 +32,8 @@ struct CurvatureOptions {
                                     // cubic fit is far off with PCA normals: docs/curvature.md)
   OrientationOptions orientation;   // method.md B.1: visibility by default (see orientation.h)
   CubicFitOptions fit;              // method.md B.4
+  double spacing = 0;               // the cloud's median spacing (median_spacing), which the noise
+                                    // ratio is measured in, when the caller knows it; 0: measured
 };
 
 // Wall seconds of each stage. The curvature stage is neighbours + normals + selection

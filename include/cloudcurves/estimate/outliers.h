@@ -24,6 +24,16 @@ struct OutlierOptions {
 // is not positive and finite.
 std::vector<std::uint8_t> find_outliers(const KdTree& tree, double spacing, const OutlierOptions& options = {});
 
+// The same flags and the median spacing over every point (the median distance to the nearest
+// point at a positive distance), from one pass of neighbour queries: the spacing comes from the
+// neighbours the test queries anyway; 0, and no flag, when no point has a distinct neighbour among
+// its k nearest. Throws Error for bad options.
+struct StrayPoints {
+  std::vector<std::uint8_t> outlier;
+  double spacing = 0;
+};
+StrayPoints find_stray_points(const KdTree& tree, const OutlierOptions& options = {});
+
 void validate(const OutlierOptions& options, const char* function);
 
 }  // namespace cloudcurves

@@ -116,6 +116,7 @@ class FeaturePipeline {
   std::unique_ptr<KdTree> canonical_tree_;
   std::size_t dropped_ = 0;
   double spacing_ = 0;
+  double estimate_spacing_ = 0;  // the estimated cloud's median spacing, unrounded
   NoiseSigma noise_;
   bool denoised_ = false;
   std::optional<CurvatureOptions> field_options_;

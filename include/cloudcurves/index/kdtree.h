@@ -43,6 +43,9 @@ class KdTree {
   // Every point within `radius` (a true distance, not squared) of `query`, nearest first.
   // Throws Error for a negative or NaN radius.
   void radius(const Vec3f& query, float radius, std::vector<Neighbour>& out) const;
+  // The same points in no particular order (faster: no sort), for callers whose result does not
+  // depend on the order (a count, a median, a maximum).
+  void radius_unordered(const Vec3f& query, float radius, std::vector<Neighbour>& out) const;
   std::vector<Neighbour> radius(const Vec3f& query, float radius) const;
 
   // Bytes held by the tree (nodes and index array), not counting the cloud.
