@@ -6,6 +6,7 @@
 #include <cloudcurves/estimate/curvature.h>
 #include <cloudcurves/features/feature_pipeline.h>
 #include "support/analytic.h"
+#include <cloudcurves/sample/biface.h>
 #include <cloudcurves/sample/stone_tool.h>
 #include <gtest/gtest.h>
 
@@ -60,15 +61,42 @@ TEST(StoneToolLines, RidgesFoundAtTheScarBoundaries) {
   SCOPED_TRACE(::testing::Message() << "seed 1, 100k points, spacing " << e.spacing << ", sigma " << e.lines.report.sigma);
   EXPECT_GE(s.recall, 0.90) << s.recall;
   EXPECT_GE(s.precision, 0.95) << s.precision;
-  // The cutting edge is sharp and drawn thick; most ridge length is sharp.
-  double sharp = 0, total = 0;
-  for (const auto& l : e.lines.lines) {
-    double len = 0;
-    for (std::size_t k = 1; k < l.polyline.size(); ++k) len += (l.polyline[k] - l.polyline[k - 1]).norm();
-    total += len;
-    if (l.sharp) sharp += len;
+}
+
+TEST(StoneToolLines, SharpLinesAreTheCuttingEdge) {
+  // Sharp lines are drawn thick. The cutting edge, where the two faces' scars meet, folds by
+  // 90-120 degrees on both tools; the aretes between scars of one face by 10-60 (stone_ridges'
+  // dihedral_deg). So the sharp lines must be the cutting edge, and the aretes thin.
+  for (int family = 0; family < 2; ++family) {
+    const sample::StoneTool tool = family == 0 ? sample::make_stone_tool(1) : sample::make_biface(1);
+    sample::SampleOptions o;
+    o.points = family == 0 ? 100000 : 150000;
+    const Extracted e = extract(sample::sample_stone_tool(tool, o));
+    std::vector<std::vector<Vec3d>> outline, aretes, sharp, thin;
+    for (sample::StoneRidge& r : sample::stone_ridges(tool, 0.5)) (r.outline ? outline : aretes).push_back(std::move(r.points));
+    for (const auto& l : e.lines.lines) {
+      if (l.type != FeatureType::ridge) continue;
+      auto& to = l.sharp ? sharp : thin;
+      to.emplace_back();
+      for (const Vec3d& p : l.polyline) to.back().push_back(p + e.cloud.origin);
+    }
+    SCOPED_TRACE(family == 0 ? "handaxe" : "biface");
+    const Score edge = test::ridge_recall_precision(sharp, outline, 1.0);
+    EXPECT_GE(edge.recall, 0.8);     // the cutting edge is drawn sharp (1.00 / 1.00)
+    EXPECT_GE(edge.precision, 0.8);  // and sharp lines are on it (0.85 / 0.94)
+    // Of the line length along the aretes (within 1 mm of one, 2 mm clear of the outline),
+    // little is sharp.
+    const sample::PolylineDistance to_aretes(aretes, 1.0), to_outline(outline, 2.0);
+    auto along_aretes = [&](const std::vector<std::vector<Vec3d>>& lines) {
+      std::size_t n = 0;
+      for (const auto& l : lines)
+        for (const Vec3d& p : l) n += std::isfinite(to_aretes.distance(p, 1.0)) && !std::isfinite(to_outline.distance(p, 2.0));
+      return static_cast<double>(n);
+    };
+    const double sharp_aretes = along_aretes(sharp), thin_aretes = along_aretes(thin);
+    ASSERT_GT(thin_aretes, 0);
+    EXPECT_LE(sharp_aretes, 0.15 * (sharp_aretes + thin_aretes)) << sharp_aretes << " of " << sharp_aretes + thin_aretes;  // 0.05 / 0.01
   }
-  EXPECT_GT(sharp, 0.3 * total);
 }
 
 TEST(StoneToolLines, NoisyScanStillFindsThem) {

@@ -221,7 +221,13 @@ Command add_features_command(CLI::App& app, const GlobalOptions& global) {
                   "Remove branches from a free end to a junction shorter than this (spacings)")
       ->check(non_negative_number())
       ->capture_default_str();
-  sub->add_option("--sharp", o->lines.sharp, "K(l) above which a line is sharp and drawn thick (1/unit); 0: 3 x sigma")
+  sub->add_option("--sharp-turn", o->lines.sharp_turn_deg,
+                  "A line is sharp and drawn thick when the surface turns across it by at least this (degrees): "
+                  "a tool's cutting edge, a square edge; not the aretes between flake scars")
+      ->check(number_in(0, 180))
+      ->capture_default_str();
+  sub->add_option("--sharp", o->lines.sharp,
+                  "The paper's rule instead (method.md B.7.2): sharp when K(l) is above this (1/unit); 0: by the turn")
       ->check(non_negative_number());
   sub->add_flag("--no-close", o->no_close, "Leave open line ends open (skip method.md B.7.1)");
   sub->add_option("--junctions", o->junctions,

@@ -94,6 +94,8 @@ class FeatureLine:
     @property
     def mean_curvature(self) -> float: ...
     @property
+    def turn_deg(self) -> float: ...
+    @property
     def junction_ends(self) -> int: ...
     @property
     def points(self) -> npt.NDArray[np.float64]: ...
@@ -134,7 +136,8 @@ def curvature(cloud: Cloud, *, neighbours: int = ..., progress: Optional[Progres
 def features(cloud: Cloud, *, progress: Optional[Progress] = ..., sigma: float = ..., bend: float = ...,
              strength: Literal["prominence", "curvature"] = ..., ring: Tuple[float, float] = ..., axes: str = ...,
              keep_outliers: bool = ..., no_denoise: bool = ..., noise: float = ..., slice: float = ...,
-             min_line: float = ..., min_branch: float = ..., sharp: float = ..., no_close: bool = ...,
+             min_line: float = ..., min_branch: float = ..., sharp: float = ..., sharp_turn: float = ...,
+             no_close: bool = ...,
              junctions: Literal["continue", "split"] = ..., neighbours: int = ..., angle: float = ...,
              smooth_iterations: int = ..., smoothing: Literal["gaussian", "taubin"] = ..., lambda_: float = ...,
              mu: float = ..., smooth_sigma: float = ...,

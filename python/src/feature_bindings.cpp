@@ -64,6 +64,7 @@ struct PyFeatureLine {
   std::string id, type;
   bool sharp = false, closed = false;
   double mean_curvature = 0;
+  double turn_deg = NAN;
   int junction_ends = 0;
   py::array_t<double> points;
   py::array_t<std::int64_t> source_points;
@@ -105,6 +106,7 @@ PyFeatureLines features(const CloudHandle& held, const py::kwargs& kwargs) {
   o.take("min_line", lines.min_line_spacings);
   o.take("min_branch", lines.min_branch_spacings);
   o.take("sharp", lines.sharp);
+  o.take("sharp_turn", lines.sharp_turn_deg);
   o.take("no_close", no_close);
   o.take("junctions", junctions);
   DrawingFlags drawing;
@@ -119,6 +121,7 @@ PyFeatureLines features(const CloudHandle& held, const py::kwargs& kwargs) {
   non_negative(o, "min_line", lines.min_line_spacings);
   non_negative(o, "min_branch", lines.min_branch_spacings);
   non_negative(o, "sharp", lines.sharp);
+  if (!(lines.sharp_turn_deg >= 0 && lines.sharp_turn_deg <= 180)) throw Error("features: sharp_turn must be in [0, 180] degrees");
   if (!(lines.automatic.bend >= 0 && lines.automatic.bend <= 10)) throw Error("features: bend must be in [0, 10]");
   if (!(lines.slice_spacings > 0 && lines.slice_spacings <= kMaxSliceSpacings))
     throw Error("features: slice must be in (0, " + format_number(kMaxSliceSpacings) + "] spacings");
@@ -170,6 +173,7 @@ PyFeatureLines features(const CloudHandle& held, const py::kwargs& kwargs) {
     p.sharp = line.sharp;
     p.closed = line.closed;
     p.mean_curvature = line.mean_curvature;
+    p.turn_deg = line.turn_deg;
     p.junction_ends = line.junction_ends;
     p.points = world_points(line.polyline, cloud.origin);
     p.source_points = py::array_t<std::int64_t>(static_cast<py::ssize_t>(line.points.size()));
@@ -250,7 +254,10 @@ void bind_features(py::module_& m) {
   py::class_<PyFeatureLine>(m, "FeatureLine", "A ridge or valley line of cc.features, as lines.json holds it (world coordinates).")
       .def_readonly("id", &PyFeatureLine::id, "'ridge-0', 'valley-3', ... as in lines.json.")
       .def_readonly("type", &PyFeatureLine::type, "'ridge' or 'valley'.")
-      .def_readonly("sharp", &PyFeatureLine::sharp, "K(l) above the sharp threshold: drawn thick.")
+      .def_readonly("sharp", &PyFeatureLine::sharp,
+                    "Drawn thick: the surface turns across it by at least sharp_turn degrees (or K(l) above sharp).")
+      .def_readonly("turn_deg", &PyFeatureLine::turn_deg,
+                    "How far the surface turns across the line, degrees (median over its points; NaN: not measured).")
       .def_readonly("closed", &PyFeatureLine::closed, "A loop.")
       .def_readonly("mean_curvature", &PyFeatureLine::mean_curvature, "K(l): mean |strength| over the line's points.")
       .def_readonly("junction_ends", &PyFeatureLine::junction_ends)

@@ -45,6 +45,8 @@ nlohmann::json parameters_json(const FeatureParameters& p) {
           {"slice_spacings", p.slice_spacings},
           {"max_axis_angle_deg", p.max_axis_angle_deg},
           {"sharp", p.sharp},
+          {"sharp_rule", p.sharp_by_turn ? "turn" : "curvature"},
+          {"sharp_turn_deg", p.sharp_turn_deg},
           {"close_open_ends", p.close_open_ends},
           {"junctions", to_string(p.junctions)}};
 }
@@ -100,6 +102,7 @@ std::string feature_lines_json(const Cloud& cloud, const FeatureLines& lines, co
     j["sharp"] = line.sharp;
     j["closed"] = line.closed;
     j["mean_curvature"] = line.mean_curvature;
+    j["turn_deg"] = std::isfinite(line.turn_deg) ? nlohmann::json(line.turn_deg) : nlohmann::json(nullptr);
     j["junction_ends"] = line.junction_ends;
     nlohmann::json pts = nlohmann::json::array();
     for (const Vec3d& p : line.polyline) pts.push_back(point_json(cloud.origin + p));

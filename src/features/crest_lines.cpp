@@ -5,6 +5,7 @@
 #include <cloudcurves/estimate/normals.h>
 #include <cloudcurves/index/kdtree.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -145,13 +146,15 @@ FeatureGraph link_crest_points(const FeatureInput& input, const std::vector<std:
 
 std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree, double spacing,
                                    const std::vector<float>& strength, const std::vector<std::uint32_t>& points,
-                                   double sigma, const std::vector<std::uint32_t>& line_points, const CrestOptions& o) {
+                                   double sigma, const std::vector<std::uint32_t>& line_points, const CrestOptions& o,
+                                   std::vector<float>* turn_deg) {
   validate(input, "place_on_crease");
   validate(o, "place_on_crease");
   if (tree.size() != input.size) throw Error("place_on_crease: the tree is over another cloud");
   if (!(spacing > 0) || !std::isfinite(spacing)) throw Error("place_on_crease: spacing must be positive");
   const Subset s = make_subset(input, points, "place_on_crease");
   std::vector<Vec3d> out(line_points.size());
+  if (turn_deg) turn_deg->assign(line_points.size(), NAN);
   const float half = static_cast<float>(0.5 * o.slice);
   const double min_dihedral_cos = std::cos(10 * M_PI / 180);
   const double gap = 1.5 * spacing, max_move = 3 * spacing;
@@ -198,6 +201,13 @@ std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree
         break;
       const Vec3d &ca = a.centroid, &na = a.fit.normal, &cb = b.centroid, &nb = b.fit.normal;
       const double c = na.dot(nb);
+      if (turn_deg) {
+        // The planes' normals turned to the point's own (oriented) normal, so that a fold of 120
+        // degrees reads 120, not 60.
+        const Vec3d n = td.cross(ud).normalized();
+        const Vec3d a_out = na.dot(n) < 0 ? Vec3d(-na) : na, b_out = nb.dot(n) < 0 ? Vec3d(-nb) : nb;
+        (*turn_deg)[k] = static_cast<float>(std::acos(std::clamp(a_out.dot(b_out), -1.0, 1.0)) * 180 / M_PI);
+      }
       if (std::abs(c) > min_dihedral_cos) break;  // no crease here: a rounded ridge stays as it is
       // The point of both planes nearest to q: q - [na nb] G^-1 r with G the Gram matrix.
       const double ra = na.dot(q - ca), rb = nb.dot(q - cb);

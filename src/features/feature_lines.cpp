@@ -168,6 +168,17 @@ Vec3d closest_on(const BSplineCurve& curve, const Vec3d& x) {
   return evaluate(curve, 0.5 * (lo + hi));
 }
 
+// The median of the finite turns[first, first + count) (NaN when none): a line's fold.
+double median_turn(const std::vector<float>& turns, std::size_t first, std::size_t count) {
+  std::vector<float> t;
+  for (std::size_t q = first; q < first + count && q < turns.size(); ++q)
+    if (std::isfinite(turns[q])) t.push_back(turns[q]);
+  if (t.empty()) return NAN;
+  const auto mid = t.begin() + static_cast<std::ptrdiff_t>(t.size() / 2);
+  std::nth_element(t.begin(), mid, t.end());
+  return *mid;
+}
+
 void smooth(FeatureLine& line, const std::vector<Vec3d>& points, double points_per_control) {
   // Equal consecutive points cannot be chord-length parametrised: drop repeats (a closed line keeps
   // its repeated end point).
@@ -217,7 +228,8 @@ void validate(const FeatureLineOptions& o, const char* function) {
   check(o.close_max_slices > 0 && o.close_max_slices <= 1000, "close_max_slices", o.close_max_slices, "must be in (0, 1000]");
   check(o.close_min_sigma >= 0 && finite(o.close_min_sigma), "close_min_sigma", o.close_min_sigma, "must be >= 0 (0: off)");
   check(o.close_max_weak_slices >= 0 && finite(o.close_max_weak_slices), "close_max_weak_slices", o.close_max_weak_slices, "must be >= 0");
-  check(o.sharp >= 0 && finite(o.sharp), "sharp", o.sharp, "must be >= 0 (0: sharp_factor x sigma)");
+  check(o.sharp >= 0 && finite(o.sharp), "sharp", o.sharp, "must be >= 0 (0: by the turn across the line)");
+  check(o.sharp_turn_deg >= 0 && o.sharp_turn_deg <= 180, "sharp_turn_deg", o.sharp_turn_deg, "must be in [0, 180]");
   check(o.sharp_factor > 0 && finite(o.sharp_factor), "sharp_factor", o.sharp_factor, "must be positive");
   check(o.junction_angle_deg >= 0 && o.junction_angle_deg < 90, "junction_angle_deg", o.junction_angle_deg, "must be in [0, 90)");
   check(o.points_per_control >= 1 && finite(o.points_per_control), "points_per_control", o.points_per_control, "must be >= 1");
@@ -366,8 +378,9 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
     std::vector<std::uint32_t> all_line_points;
     for (const Chain& c : chains) all_line_points.insert(all_line_points.end(), c.points.begin(), c.points.end());
     std::vector<Vec3d> all_placed;
+    std::vector<float> all_turn;
     if (local && o.place_on_crease) {
-      all_placed = place_on_crease(input, tree, spacing, signed_strength, points, rep.sigma, all_line_points, crest);
+      all_placed = place_on_crease(input, tree, spacing, signed_strength, points, rep.sigma, all_line_points, crest, &all_turn);
     } else {
       for (std::uint32_t p : all_line_points) all_placed.push_back(positions[p].cast<double>());
     }
@@ -383,7 +396,11 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
       double sum = 0;
       for (std::uint32_t p : c.points) sum += strength[p];
       line.mean_curvature = sum / static_cast<double>(c.points.size());
-      line.sharp = line.mean_curvature > rep.sharp;
+      line.turn_deg = median_turn(all_turn, offset, c.points.size());
+      // Sharp where the surface folds (the turn across the line); the paper's K(l) rule when
+      // asked for, or where no turn was measured.
+      line.sharp = o.sharp > 0 || !std::isfinite(line.turn_deg) ? line.mean_curvature > rep.sharp
+                                                                 : line.turn_deg >= o.sharp_turn_deg;
       placed_points.emplace_back(all_placed.begin() + static_cast<std::ptrdiff_t>(offset),
                                  all_placed.begin() + static_cast<std::ptrdiff_t>(offset + c.points.size()));
       offset += c.points.size();

@@ -14,7 +14,7 @@ namespace cloudcurves {
 namespace {
 
 // The kept points (cloud indices) by distance from their centroid, nearest first; equal
-// distances (copies of a point) in cloud order. Rotating, moving or scaling the cloud, or
+// distances (copies of a point, symmetric samplings) in input order. Rotating, moving or scaling the cloud, or
 // reading its points in another order, gives the same order, where any order following the
 // world axes (a sort by x, a k-d tree's leaves) changes with the pose.
 std::vector<std::uint32_t> canonical_order(const Cloud& cloud, const std::vector<std::uint8_t>& drop) {
@@ -27,10 +27,14 @@ std::vector<std::uint32_t> canonical_order(const Cloud& cloud, const std::vector
     }
   if (count == 0) return {};
   centre /= static_cast<double>(count);
-  std::vector<std::pair<double, std::uint32_t>> keyed;
+  // (distance, position in the input, stored index): ties in distance go by the input's order,
+  // which the tree's reordering does not change.
+  const bool read_order = !cloud.input_order.empty();
+  std::vector<std::pair<std::pair<double, std::uint32_t>, std::uint32_t>> keyed;
   keyed.reserve(count);
   for (std::uint32_t i = 0; i < cloud.size(); ++i)
-    if (!drop[i]) keyed.emplace_back((cloud.points[i].cast<double>() - centre).squaredNorm(), i);
+    if (!drop[i])
+      keyed.push_back({{(cloud.points[i].cast<double>() - centre).squaredNorm(), read_order ? cloud.input_order[i] : i}, i});
   std::sort(keyed.begin(), keyed.end());
   std::vector<std::uint32_t> out(count);
   for (std::size_t r = 0; r < count; ++r) out[r] = keyed[r].second;
@@ -207,6 +211,8 @@ FeatureParameters FeaturePipeline::parameters(const CurvatureOptions& estimate, 
   p.slice_spacings = lines.slice_spacings;
   p.max_axis_angle_deg = lines.max_axis_angle_deg;
   p.sharp = result.report.sharp;
+  p.sharp_turn_deg = lines.sharp_turn_deg;
+  p.sharp_by_turn = !(lines.sharp > 0);
   p.close_open_ends = lines.close_open_ends;
   p.junctions = lines.junctions;
   return p;

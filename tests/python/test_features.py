@@ -41,6 +41,19 @@ def test_the_box_edges_are_sharp_ridges(box_lines):
     assert box_lines.report["estimated_points"] > 0
 
 
+def test_sharp_means_the_surface_folds_by_sharp_turn(box_cloud, box_lines):
+    # A box's faces meet at 90 degrees: each edge line measures a turn near 90, so it is sharp
+    # at the default 60 and not when a fold of 120 is asked for.
+    ridges = [l for l in box_lines if l.type == "ridge"]
+    turns = [l.turn_deg for l in ridges if not np.isnan(l.turn_deg)]
+    assert len(turns) >= 0.8 * len(ridges) and all(75 <= t <= 105 for t in turns)
+    steep = cc.features(box_cloud, sharp_turn=120)
+    assert steep.parameters["sharp_rule"] == "turn" and steep.parameters["sharp_turn_deg"] == 120
+    assert not any(l.sharp for l in steep if not np.isnan(l.turn_deg))
+    with pytest.raises(ValueError, match="sharp_turn"):
+        cc.features(box_cloud, sharp_turn=200)
+
+
 def test_same_lines_as_the_cli_bit_for_bit(tmp_path, cli, box_cloud):
     path = tmp_path / "box.ply"
     cc.write_cloud(path, box_cloud)

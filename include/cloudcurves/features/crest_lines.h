@@ -46,11 +46,14 @@ FeatureGraph link_crest_points(const FeatureInput& input, const std::vector<std:
 // the middle of the band. Then, where planes fitted to the cloud points on either side (beyond
 // 1.5 spacings, within 2 x suppress_radius across and 2 slices along) meet at more than 10 degrees, onto their line of
 // intersection, twice; a move of more than 3 spacings is not made. Points not in `points`
-// (closing extensions) stay where they are. `tree` is over input.positions.
+// (closing extensions) stay where they are. `tree` is over input.positions. With `turn_deg`,
+// also the angle in degrees between the two side planes at each placed point (how far the
+// surface turns across the line there; NaN where no plane fits on a side or the point was not
+// placed).
 std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree, double spacing,
                                    const std::vector<float>& strength, const std::vector<std::uint32_t>& points,
                                    double sigma, const std::vector<std::uint32_t>& line_points,
-                                   const CrestOptions& options);
+                                   const CrestOptions& options, std::vector<float>* turn_deg = nullptr);
 
 void validate(const CrestOptions& options, const char* function);
 

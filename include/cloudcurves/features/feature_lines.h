@@ -59,8 +59,13 @@ struct FeatureLineOptions {
   bool place_on_crease = true;       // local: move lines across onto the crease between samples
   FacetStripeOptions facet_stripes;  // local: the facet edges of a tessellated curved surface go
                                      // (facet_stripes.h); max_turn_deg 0 keeps them
-  double sharp = 0;                  // method.md B.7.2 threshold on K(l), 1/length; 0: sharp_factor x sigma
-  double sharp_factor = 3;
+  double sharp_turn_deg = 60;        // a line is sharp when the surface turns across it by at least
+                                     // this (the median over its points of the angle between the
+                                     // planes on either side): a tool's cutting edge, a CAD part's
+                                     // square edge, not the shallow aretes between flake scars
+  double sharp = 0;                  // > 0: the paper's rule instead (method.md B.7.2), K(l) above
+  double sharp_factor = 3;           // this (1/length); lines without a measured turn (--axes xy,
+                                     // no placement) use it with sharp_factor x sigma
   JunctionRule junctions = JunctionRule::continue_;
   double junction_angle_deg = 35;    // how far from straight two continuing branches may bend
   double points_per_control = 4;     // method.md B.8: line points per B-spline control point
@@ -68,7 +73,9 @@ struct FeatureLineOptions {
 
 struct FeatureLine {
   FeatureType type = FeatureType::ridge;
-  bool sharp = false;                 // K(l) above the sharp threshold: drawn thick
+  bool sharp = false;                 // drawn thick: turn_deg >= sharp_turn_deg (or the paper's K(l) rule)
+  double turn_deg = NAN;              // how far the surface turns across the line, degrees (median
+                                      // over its points; NaN: not measured)
   bool closed = false;                // a loop
   double mean_curvature = 0;          // K(l) of method.md B.7.2: mean |strength| over the line's points
   std::vector<std::uint32_t> points;  // cloud point indices, in order (extensions included)

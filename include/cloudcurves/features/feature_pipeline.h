@@ -50,7 +50,9 @@ struct FeatureParameters {
   double slice = 0;
   double slice_spacings = 0;
   double max_axis_angle_deg = 0;
-  double sharp = 0;
+  double sharp = 0;            // the K(l) threshold (the paper's rule; for lines without a turn)
+  double sharp_turn_deg = 0;   // the turn rule's threshold
+  bool sharp_by_turn = true;   // false: the paper's K(l) rule (FeatureLineOptions::sharp > 0)
   bool close_open_ends = true;
   JunctionRule junctions = JunctionRule::continue_;
 };
