@@ -4,6 +4,7 @@
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/features/feature_lines.h>
 #include <cloudcurves/features/line_closing.h>
+#include <cloudcurves/core/octave_steps.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -112,11 +113,13 @@ TEST(FeaturePoints, ThresholdsAndAutomaticSigma) {
   EXPECT_THROW(feature_points(ridge->input(), FeatureType::ridge, 0), Error);
   EXPECT_THROW(feature_points(ridge->input(), FeatureType::ridge, NAN), Error);
   // Automatic: the smaller curvature is 0 everywhere, so its median and MAD are 0 and the bend
-  // floor (0.02 / spacing) decides.
+  // floor (0.02 / spacing) decides, sigma x spacing rounded to a step of 1/64 octave.
   const SigmaChoice s = automatic_sigma(ridge->input(), 0.1);
   EXPECT_EQ(s.median, 0);
   EXPECT_EQ(s.noise_floor, 0);
-  EXPECT_NEAR(s.sigma, 0.02 / 0.1, 1e-12);
+  EXPECT_NEAR(s.bend_floor, 0.02 / 0.1, 1e-12);
+  EXPECT_NEAR(s.sigma, in_octave_steps(0.02) / 0.1, 1e-12);
+  EXPECT_NEAR(s.sigma / s.bend_floor, 1, 0.0055);  // within half a step
   // Scaling the cloud by 10 divides curvature and the floor by 10: the same points qualify.
   EXPECT_NEAR(automatic_sigma(ridge->input(), 10 * 0.1).sigma, s.sigma / 10, 1e-12);
   EXPECT_EQ(feature_curvature(0.5f, -2.f), -2.f);

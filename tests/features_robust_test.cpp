@@ -343,6 +343,24 @@ TEST(Pose, LinesOfARotatedCloudAreTheRotatedLines) {
   }
 }
 
+TEST(Pose, LinesOfAScaledCloudAreTheScaledLines) {
+  // Inches to millimetres, millimetres to metres: nothing measured from the cloud is rounded in
+  // its own unit (only ratios of its lengths are), so the lines scale with it (1.00).
+  const TriangleMesh gear = gear_mesh();
+  const Cloud base = sampled_mesh(gear, 40000, 12);
+  const Extraction original = extract(base);
+  for (double factor : {25.4, 0.001}) {
+    Cloud scaled = base;
+    for (Vec3f& p : scaled.points) p = ((base.origin + p.cast<double>()) * factor).cast<float>();
+    scaled.origin = Vec3d::Zero();
+    const Extraction r = extract(scaled);
+    SCOPED_TRACE(factor);
+    EXPECT_NEAR(r.spacing / original.spacing, factor, 1e-4 * factor);
+    const test::RidgeScore s = agreement(original, r, [&](const Vec3d& p) { return Vec3d(p / factor); }, 0.5 * original.spacing);
+    EXPECT_GE(test::f1(s), 0.95) << s.precision << " " << s.recall;
+  }
+}
+
 TEST(Pose, PointsReadInAnotherOrderGiveTheSameLines) {
   const TriangleMesh gear = gear_mesh();
   const Cloud base = sampled_mesh(gear, 40000, 12);

@@ -2,6 +2,7 @@
 
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/core/format.h>
+#include <cloudcurves/core/octave_steps.h>
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -41,14 +42,42 @@ std::vector<std::uint32_t> canonical_order(const Cloud& cloud, const std::vector
   return out;
 }
 
-// The spacing rounded to a step of 1/64 octave (1.1%). Every length of the lines is a multiple
-// of it, and each is a threshold somewhere (a radius, a slice): a few stray points left in move
-// the median spacing by about 1e-4, which, unrounded, moves every radius and tips choices all
-// over the cloud; rounded, it almost never changes. Powers of two stay exact, so scaling the
-// cloud by 2 scales the lines exactly.
-double in_steps(double spacing) {
-  if (!(spacing > 0) || !std::isfinite(spacing)) return spacing;
-  return std::exp2(std::round(std::log2(spacing) * 64) / 64);
+// The cloud's extent: the length of a chord between two of its points, each the farthest from
+// the other as far as a few rounds of "farthest from the last" find. A distance between two
+// points, so rotating, moving or scaling the cloud moves it only by rounding, and adding points
+// changes it only if one of them becomes an extreme.
+double extent(const Cloud& cloud, const std::vector<std::uint32_t>& points) {
+  auto farthest = [&](const Vec3f& from) {
+    std::uint32_t best = points.front();
+    float best_d2 = -1;
+    for (std::uint32_t i : points) {
+      const float d2 = (cloud.points[i] - from).squaredNorm();
+      if (d2 > best_d2 || (d2 == best_d2 && i < best)) {
+        best_d2 = d2;
+        best = i;
+      }
+    }
+    return std::make_pair(best, best_d2);
+  };
+  std::uint32_t a = farthest(cloud.points[points.front()]).first;
+  float length2 = 0;
+  for (int round = 0; round < 8; ++round) {
+    const auto [b, d2] = farthest(cloud.points[a]);
+    if (!(d2 > length2)) break;
+    length2 = d2;
+    a = b;
+  }
+  return std::sqrt(static_cast<double>(length2));
+}
+
+// A length measured from the cloud (the spacing, the noise), rounded in octave steps of its ratio
+// to the extent (core/octave_steps.h). Every length of the lines is a multiple of the spacing,
+// and each is a threshold somewhere (a radius, a slice): a few stray points left in move the
+// median spacing by about 2e-4, which, unrounded, moved every radius and tipped choices all over
+// the cloud; rounded, it almost never changes, and it still scales with the cloud.
+double in_steps(double length, double extent) {
+  if (!(extent > 0) || !(length > 0)) return length;
+  return extent * in_octave_steps(length / extent);
 }
 
 bool same(const CurvatureOptions& a, const CurvatureOptions& b) {
@@ -81,6 +110,7 @@ FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const F
     throw Error("features: the cloud has no point spacing (" + std::to_string(n) +
                 " points, all at one place?): no lines can be found");
   canonical_ = canonical_order(cloud, drop);
+  extent_ = canonical_.empty() ? 0 : extent(cloud, canonical_);
   dropped_ = n - canonical_.size();
   if (canonical_.size() < 2) throw Error("features: fewer than 2 points are left after leaving out stray points");
   const Cloud* source = &cloud;
@@ -95,6 +125,9 @@ FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const F
       noise_.sigma = cleaning.noise_sigma;
     } else {
       noise_ = noise_sigma(tree, all_spacing, drop, canonical_);
+      // In steps too: the rounding of a rotated cloud's coordinates moved it by about 3e-4, which
+      // moved every denoised point a little and tipped crest choices all over a noisy cloud.
+      noise_.sigma = in_steps(noise_.sigma, extent_);
     }
     if (noise_.sigma > cleaning.denoise_min_spacings * all_spacing) {
       DenoiseOptions denoising = cleaning.denoising;
@@ -113,7 +146,7 @@ FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const F
     std::iota(kept_.begin(), kept_.end(), 0u);
     work_of_rank_ = canonical_;
     estimate_spacing_ = all_spacing;
-    spacing_ = in_steps(all_spacing);
+    spacing_ = in_steps(all_spacing, extent_);
     return;
   }
   // The working cloud is stored in its tree's order, for speed; its input order is the canonical
@@ -136,7 +169,7 @@ FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const F
   }
   estimate_spacing_ = median_spacing(*work_tree_);
   if (!(estimate_spacing_ > 0)) estimate_spacing_ = all_spacing;
-  spacing_ = in_steps(estimate_spacing_);
+  spacing_ = in_steps(estimate_spacing_, extent_);
 }
 
 FeaturePipeline::~FeaturePipeline() = default;

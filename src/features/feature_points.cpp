@@ -2,6 +2,7 @@
 
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/core/format.h>
+#include <cloudcurves/core/octave_steps.h>
 
 #include <algorithm>
 #include <cmath>
@@ -110,7 +111,10 @@ SigmaChoice automatic_sigma(const FeatureInput& input, double spacing, const Aut
   c.mad = median_of(minor);
   c.noise_floor = options.noise_factor * 1.4826 * c.mad;
   c.bend_floor = options.bend / spacing;
-  c.sigma = std::max(c.noise_floor, c.bend_floor);
+  // In octave steps of sigma x spacing (dimensionless, so it still scales with the cloud): the MAD
+  // of a million estimates moves by 1e-4 when a few points change, and sigma is a threshold on
+  // every point.
+  c.sigma = in_octave_steps(std::max(c.noise_floor, c.bend_floor) * spacing) / spacing;
   if (!(c.sigma > 0)) c.sigma = 1e-3 / spacing;  // every estimate exactly 0 and no floor: still a threshold
   return c;
 }

@@ -119,6 +119,7 @@ class FeaturePipeline {
   std::size_t dropped_ = 0;
   double spacing_ = 0;
   double estimate_spacing_ = 0;  // the estimated cloud's median spacing, unrounded
+  double extent_ = 0;            // the kept points' extent (a chord), for rounding lengths
   NoiseSigma noise_;
   bool denoised_ = false;
   std::optional<CurvatureOptions> field_options_;

@@ -39,7 +39,7 @@ struct AutomaticSigmaOptions {
 };
 
 struct SigmaChoice {
-  double sigma = 0;         // max(noise_floor, bend_floor)
+  double sigma = 0;         // max(noise_floor, bend_floor), in octave steps (core/octave_steps.h)
   double median = 0, mad = 0;  // of kappa_min (the smaller-magnitude principal curvature, signed)
   double noise_floor = 0;   // noise_factor x 1.4826 x MAD
   double bend_floor = 0;    // bend / spacing
