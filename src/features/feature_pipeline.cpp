@@ -203,6 +203,7 @@ FeatureLines FeaturePipeline::extract(const CurvatureOptions& estimate, const Fe
   const Cloud& work = *estimated_cloud_;
   const std::size_t m = work.size();
   if (!canonical_tree_) {
+    canonical_cloud_.origin = work.origin;
     canonical_cloud_.points.resize(m);
     for (std::size_t r = 0; r < m; ++r) canonical_cloud_.points[r] = work.points[work_of_rank_[r]];
     canonical_tree_ = std::make_unique<KdTree>(canonical_cloud_);

@@ -59,10 +59,10 @@ struct FeatureParameters {
 
 class FeaturePipeline {
  public:
-  // `cloud` must outlive the pipeline and stay unchanged; `tree` (built over it) is used here
-  // only. Finds the stray points, the median spacing of the rest and their noise, and
-  // denoises them where the noise asks for it. Throws Error for a tree over another cloud,
-  // a cloud of fewer than 2 distinct points, or bad options.
+  // `cloud` and `tree` (built over it) must outlive the pipeline and stay unchanged: when no
+  // point is left out or moved, the estimates run on them. Finds the stray points, the median
+  // spacing of the rest and their noise, and denoises them where the noise asks for it. Throws
+  // Error for a tree over another cloud, a cloud of fewer than 2 distinct points, or bad options.
   FeaturePipeline(const Cloud& cloud, const KdTree& tree, const FeatureCleaning& cleaning = {});
   ~FeaturePipeline();
   FeaturePipeline(const FeaturePipeline&) = delete;
