@@ -79,6 +79,22 @@ TEST(NoiseSigma, ACleanCurvedSurfaceReadsAlmostNone) {
   EXPECT_LT(noise_sigma(tree, s).sigma, 0.05 * s);  // the quadric takes the curvature
 }
 
+TEST(NoiseSigma, BothFacesOfAThinSheetAreNotReadAsNoise) {
+  // A plate 3.5 noise widths thick: the cylinder of the measurement holds both faces, and a fit
+  // through both read half the thickness as noise (2.0 x the truth, measured); one face at a time
+  // reads the noise.
+  sample::SampleOptions o;
+  o.points = 60000;
+  o.seed = 8;
+  const Cloud clean = sample::sample_box(Vec3d(60, 60, 1.4), o);
+  const double s = clean_spacing(clean), sigma = 0.4;
+  ASSERT_GT(sigma, 0.5 * s);  // noise well above the spacing's scale, as on a dense noisy scan
+  Cloud noisy = with_noise(clean, sigma, 9);
+  const KdTree tree = index_cloud(noisy);
+  const NoiseSigma n = noise_sigma(tree, median_spacing(tree));
+  EXPECT_NEAR(n.sigma, sigma, 0.15 * sigma) << n.rounds << " rounds, radius " << n.radius;
+}
+
 TEST(NoiseSigma, ScalesWithTheCloud) {
   Cloud small = with_noise(sphere(30000, 6), 0.3, 7);
   Cloud large = small;

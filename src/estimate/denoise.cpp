@@ -32,6 +32,68 @@ void gather(const KdTree& tree, const Vec3f& query, double radius, const std::ve
   }
 }
 
+// The residuals `r` of the fit `coef` (rows `a`, heights `b`) as two equal-width Gaussians (EM,
+// from the quartiles); when they stand more than 2.5 widths apart, the RMS residual of a quadric
+// refitted to the group of the centre (at `centre_offset` from the frame's origin), with its
+// degrees of freedom. False when the residuals are one group or the centre's group is too small.
+// The caller takes it only when it explains the residual at least twice as well: a crease or a
+// misfit also splits, but fitting one side of it removes far less.
+bool one_face_residual(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, const Eigen::VectorXd& r,
+                       const Vec3d& centre_offset, const Vec3d& u, const Vec3d& v, const Vec3d& w,
+                       const Eigen::VectorXd& coef, double& rms, double& dof) {
+  const Eigen::Index n = r.size();
+  std::vector<double> sorted(r.data(), r.data() + n);
+  std::sort(sorted.begin(), sorted.end());
+  double m1 = sorted[static_cast<std::size_t>(n / 4)], m2 = sorted[static_cast<std::size_t>(3 * n / 4)];
+  double var = r.squaredNorm() / static_cast<double>(n), w1 = 0.5;
+  std::vector<double> first(static_cast<std::size_t>(n));  // responsibility of the first group
+  for (int round = 0; round < 20; ++round) {
+    double s1 = 0, s2 = 0, n1 = 0, n2 = 0;
+    for (Eigen::Index m = 0; m < n; ++m) {
+      const double x = r(m);
+      const double p1 = w1 * std::exp(-0.5 * (x - m1) * (x - m1) / var);
+      const double p2 = (1 - w1) * std::exp(-0.5 * (x - m2) * (x - m2) / var);
+      const double q = p1 + p2 > 0 ? p1 / (p1 + p2) : 0.5;
+      first[static_cast<std::size_t>(m)] = q;
+      s1 += q * x;
+      n1 += q;
+      s2 += (1 - q) * x;
+      n2 += 1 - q;
+    }
+    if (n1 < 1 || n2 < 1) return false;
+    m1 = s1 / n1;
+    m2 = s2 / n2;
+    w1 = n1 / static_cast<double>(n);
+    double spread = 0;
+    for (Eigen::Index m = 0; m < n; ++m) {
+      const double q = first[static_cast<std::size_t>(m)], x = r(m);
+      spread += q * (x - m1) * (x - m1) + (1 - q) * (x - m2) * (x - m2);
+    }
+    var = std::max(spread / static_cast<double>(n), 1e-300);
+  }
+  if (!(std::abs(m1 - m2) > 2.5 * std::sqrt(var)) || w1 < 0.2 || w1 > 0.8) return false;
+  // The centre's own residual decides its face.
+  const double x = centre_offset.dot(u), y = centre_offset.dot(v);
+  const double height = coef(0) + coef(1) * x + coef(2) * y + coef(3) * x * x + coef(4) * x * y + coef(5) * y * y;
+  const double rc = height - centre_offset.dot(w);
+  const bool in_first = std::abs(rc - m1) < std::abs(rc - m2);
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index m = 0; m < n; ++m)
+    if ((first[static_cast<std::size_t>(m)] > 0.5) == in_first) keep.push_back(m);
+  const auto k = static_cast<Eigen::Index>(keep.size());
+  if (k < 12) return false;
+  Eigen::MatrixXd a1(k, 6);
+  Eigen::VectorXd b1(k);
+  for (Eigen::Index j = 0; j < k; ++j) {
+    a1.row(j) = a.row(keep[static_cast<std::size_t>(j)]);
+    b1(j) = b(keep[static_cast<std::size_t>(j)]);
+  }
+  const Eigen::VectorXd c1 = a1.colPivHouseholderQr().solve(b1);
+  dof = static_cast<double>(k - 6);
+  rms = std::sqrt((a1 * c1 - b1).squaredNorm() / dof);
+  return std::isfinite(rms);
+}
+
 // RMS residual (6 degrees of freedom removed) of a quadric height field over the PCA plane of
 // the points within `radius` of `centre`, fitted over the points whose distance from centre
 // *along* that plane is within radius (a cylinder, not the ball: a ball centred on a noisy point
@@ -72,7 +134,17 @@ double quadric_residual(const std::vector<Vec3d>& pts, const Vec3d& centre, doub
   }
   const Eigen::VectorXd coef = a.colPivHouseholderQr().solve(b);
   dof = static_cast<double>(n - 6);
-  return std::sqrt((a * coef - b).squaredNorm() / dof);
+  const Eigen::VectorXd r = a * coef - b;
+  const double both = std::sqrt(r.squaredNorm() / dof);
+  // Both faces of a thin shell (a blade, a wall a few noise widths thick) in the cylinder: the
+  // fit runs between them and reads half the thickness as noise (the turbine's shell at 0.5%
+  // noise: 2.7 times the noise). The residuals then fall in two groups, one per face.
+  double one = 0, one_dof = 0;
+  if (one_face_residual(a, b, r, centre - mean, u, v, w, coef, one, one_dof) && one < 0.5 * both) {
+    dof = one_dof;
+    return one;
+  }
+  return both;
 }
 
 // The noise from the residuals of the sample: their lower quartile, over the lower quartile of an
