@@ -292,7 +292,7 @@ test('opening another cloud by path asks about unsaved curves, then replaces eve
   // The other tab follows within a few seconds.
   await tab.waitForFunction(() => window.cloudcurves.state.info && window.cloudcurves.state.info.name === 'last.ply',
     null, { timeout: 15000 });
-  assert.equal(await tab.evaluate(() => window.cloudcurves.state.shownPoints), 30000);
+  await tab.waitForFunction(() => window.cloudcurves.state.shownPoints === 30000, null, { timeout: 30000 });
   await tab.close();
 });
 
@@ -310,7 +310,9 @@ test('uploading a cloud shows its progress and opens it', async () => {
   const info = await get('/api/info');
   assert.equal(info.name, 'patch upload.ply');
   assert.equal(info.points, 20000);
-  assert.equal(await page.evaluate(() => window.cloudcurves.state.shownPoints), 20000);
+  // The name comes with /api/info, the points after their own fetch: wait for them (under load
+  // the check ran between the two and saw the old cloud's 30000).
+  await page.waitForFunction(() => window.cloudcurves.state.shownPoints === 20000, null, { timeout: 30000 });
   await reloadCloud();
   await shot('s07-uploaded.png');
 });
