@@ -3,6 +3,7 @@
 // sheet (orientation across a sharp rim), any pose, and stray points. The ground truth of the
 // gear is its mesh's sharp edges, as in the crease benchmark.
 #include <cloudcurves/features/feature_pipeline.h>
+#include <cloudcurves/core/error.h>
 #include <cloudcurves/estimate/outliers.h>
 #include "support/analytic.h"
 #include <cloudcurves/sample/mesh_sampler.h>
@@ -22,7 +23,8 @@ namespace {
 
 // A spur gear: `teeth` trapezoid teeth on a root circle (each root arc in 4 facets, so the root
 // reads as a cylinder), extruded over z in [-half_height, half_height], caps fanned from the axis.
-TriangleMesh gear_mesh(int teeth = 16, double root = 20, double tooth = 3, double half_height = 5) {
+// `tip` is the tip land's share of the period (centred at 0.75 of it).
+TriangleMesh gear_mesh(int teeth = 16, double root = 20, double tooth = 3, double half_height = 5, double tip = 0.3) {
   std::vector<Eigen::Vector2d> profile;
   const double period = 2 * M_PI / teeth;
   for (int i = 0; i < teeth; ++i) {
@@ -31,7 +33,7 @@ TriangleMesh gear_mesh(int teeth = 16, double root = 20, double tooth = 3, doubl
       const double a = a0 + 0.5 * period * k / 4;
       profile.emplace_back(root * std::cos(a), root * std::sin(a));
     }
-    const double flank0 = a0 + 0.5 * period, tip0 = a0 + 0.6 * period, tip1 = a0 + 0.9 * period;
+    const double flank0 = a0 + 0.5 * period, tip0 = a0 + (0.75 - 0.5 * tip) * period, tip1 = a0 + (0.75 + 0.5 * tip) * period;
     profile.emplace_back(root * std::cos(flank0), root * std::sin(flank0));
     for (double a : {tip0, 0.5 * (tip0 + tip1), tip1}) profile.emplace_back((root + tooth) * std::cos(a), (root + tooth) * std::sin(a));
     profile.emplace_back(root * std::cos(a0 + period - 1e-9), root * std::sin(a0 + period - 1e-9));
@@ -206,6 +208,91 @@ TEST(GearLines, LinesLieOnTheCreaseBetweenTheSamples) {
   // Measured 0.27 spacings on the gear, whose tooth tips are 16 spacings wide; 0.04 on a
   // box's long edges.
   EXPECT_LT(distance[distance.size() / 2], 0.35 * r.spacing);
+}
+
+TEST(GearLines, BothEdgesOfANarrowTipLandAreFound) {
+  // Tips 7 spacings wide: the estimates see both of a tip's edges from its middle and read the
+  // tip as one rounded crease, strongest in the middle, 3 spacings from either edge. The profile
+  // across that line is a flat between two kinks, so its two edges are drawn instead.
+  const TriangleMesh gear = gear_mesh(16, 20, 3, 5, 0.10);
+  const std::vector<test::Crease> creases = test::mesh_creases(gear);
+  const Cloud cloud = sampled_mesh(gear, 60000, 9);
+  FeatureLineOptions merged;
+  merged.split_lands = false;
+  const Extraction split = extract(cloud), one = extract(cloud, merged);
+  const double step = 0.25 * split.spacing, tolerance = 1.5 * split.spacing;
+  const auto truth = test::densified(test::crease_polylines(creases, static_cast<int>(FeatureType::ridge)), step);
+  const auto score = [&](const Extraction& r) {
+    return test::ridge_recall_precision(test::densified(test::polylines(r.lines, r.origin, 0), step), truth, tolerance);
+  };
+  const test::RidgeScore with = score(split), without = score(one);
+  SCOPED_TRACE(::testing::Message() << "spacing " << split.spacing << " without the split: recall " << without.recall
+                                    << " precision " << without.precision);
+  // Measured with seeds 7-9: 8-14 of the 16 tips split; ridge recall 0.51-0.53 -> 0.57-0.62,
+  // precision 0.58-0.61 -> 0.62-0.66 (the ridges include the caps' outlines, which the 30
+  // neighbours round at their corners with the tips).
+  EXPECT_GE(split.lines.report.land_splits, 8u);
+  EXPECT_EQ(one.lines.report.land_splits, 0u);
+  EXPECT_GE(with.recall, without.recall + 0.05) << with.recall;
+  EXPECT_GE(with.precision, without.precision + 0.02) << with.precision;
+}
+
+TEST(GearLines, LandSplitOptionsOutOfRangeAreRefusedByName) {
+  const auto message = [](const LandSplitOptions& o) {
+    try {
+      validate(o, "features");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  LandSplitOptions o;
+  EXPECT_EQ(message(o), "");
+  o.min_fraction = 0;
+  EXPECT_NE(message(o).find("features: min_fraction=0"), std::string::npos) << message(o);
+  o = {};
+  o.half_width_spacings = 1;  // narrower than twice the least offset
+  EXPECT_NE(message(o).find("half_width_spacings"), std::string::npos) << message(o);
+  o = {};
+  o.max_misfit_ratio = NAN;
+  EXPECT_NE(message(o).find("max_misfit_ratio"), std::string::npos) << message(o);
+}
+
+TEST(CylinderLines, ARoundedEdgeIsNotSplitAsALand) {
+  // A fillet reads as a band of curvature like a narrow land, but it turns evenly: no flat
+  // between two kinks fits it better than one kink.
+  TriangleMesh m;
+  // A bar along z whose cross-section is a square with one corner rounded (radius 1.2, about 10
+  // spacings round, as wide as a narrow land; 24 facets of 3.75 degrees: no facet edge is a crease).
+  std::vector<Eigen::Vector2d> profile{{-10, -10}, {10, -10}};
+  for (int k = 0; k <= 24; ++k) {
+    const double a = 0.5 * M_PI * k / 24;
+    profile.emplace_back(8.8 + 1.2 * std::cos(a), 8.8 + 1.2 * std::sin(a));
+  }
+  profile.emplace_back(-10, 10);
+  const auto n = static_cast<std::uint32_t>(profile.size());
+  for (double z : {-20.0, 20.0})
+    for (const auto& p : profile) m.vertices.emplace_back(p.x(), p.y(), z);
+  m.vertices.emplace_back(0, 0, -20);
+  m.vertices.emplace_back(0, 0, 20);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    const std::uint32_t k1 = (k + 1) % n;
+    m.triangles.push_back({k, k1, n + k1});
+    m.triangles.push_back({k, n + k1, n + k});
+    m.triangles.push_back({2 * n + 1, n + k, n + k1});
+    m.triangles.push_back({2 * n, k1, k});
+  }
+  const Extraction r = extract(sampled_mesh(m, 60000, 5));
+  // The fillet has lines of its own (the curvature steps where it meets the flat sides read as
+  // creases to the 30 neighbours), but none is split as a land.
+  std::size_t along_fillet = 0;
+  for (const auto& line : test::polylines(r.lines, r.origin)) {
+    std::size_t on = 0;
+    for (const Vec3d& p : line) on += std::hypot(p.x() - 8.8, p.y() - 8.8) < 3 && std::abs(p.z()) < 15;
+    along_fillet += on > line.size() / 2;
+  }
+  ASSERT_GT(along_fillet, 0u);
+  EXPECT_EQ(r.lines.report.land_splits, 0u);
 }
 
 TEST(CylinderLines, ACylinderAloneGivesNoLines) {

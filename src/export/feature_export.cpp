@@ -87,6 +87,7 @@ std::string feature_lines_json(const Cloud& cloud, const FeatureLines& lines, co
                     {"continued_junctions", r.continued_junctions},
                     {"closed_ends", r.closed_ends},
                     {"facet_stripes", r.facet_stripes},
+                    {"land_splits", r.land_splits},
                     {"open_ends", r.open_ends}};
   if (r.automatic_sigma)
     root["report"]["sigma_rule"] = {{"median", r.sigma_choice.median},

@@ -236,6 +236,7 @@ void validate(const FeatureLineOptions& o, const char* function) {
   check(o.ring.inner_spacings >= 0 && o.ring.outer_spacings > o.ring.inner_spacings && o.ring.outer_spacings <= 50,
         "ring.outer_spacings", o.ring.outer_spacings, "must exceed ring.inner_spacings >= 0 and be at most 50");
   validate(o.facet_stripes, function);
+  validate(o.land_split, function);
   if (o.axes == "local") return;
   if (o.axes.empty()) throw Error(f + ": axes is empty (expected local, or letters of xyz)");
   for (char c : o.axes)
@@ -384,10 +385,45 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
     } else {
       for (std::uint32_t p : all_line_points) all_placed.push_back(positions[p].cast<double>());
     }
+    // Lines on a narrow flat between two creases: the two creases' lines instead.
+    std::vector<LandLines> lands;
+    if (local && o.split_lands && !chains.empty()) {
+      std::vector<std::vector<std::uint32_t>> lines;
+      for (const Chain& c : chains) lines.push_back(c.points);
+      lands = split_lands(input, tree, spacing, type == FeatureType::ridge ? 1 : -1, lines, o.land_split);
+    }
     const std::size_t first = out.lines.size();
     std::vector<std::vector<Vec3d>> placed_points;  // per line of this type, for the refit below
     std::size_t offset = 0;
-    for (const Chain& c : chains) {
+    for (std::size_t ci = 0; ci < chains.size(); ++ci) {
+      const Chain& c = chains[ci];
+      if (!lands.empty() && !lands[ci].left.empty()) {
+        ++rep.land_splits;
+        double sum = 0;
+        for (std::uint32_t p : c.points) sum += strength[p];
+        for (int side = 0; side < 2; ++side) {
+          FeatureLine line;
+          line.type = type;
+          line.closed = c.closed;
+          const std::vector<Vec3d>& at = side == 0 ? lands[ci].left : lands[ci].right;
+          // The sample nearest each point of the crease stands for it.
+          for (const Vec3d& x : at) {
+            std::uint32_t nearest = 0;
+            float d2 = 0;
+            if (tree.knn(x.cast<float>(), 1, &nearest, &d2) == 1 &&
+                (line.points.empty() || line.points.back() != nearest))
+              line.points.push_back(nearest);
+          }
+          line.mean_curvature = sum / static_cast<double>(c.points.size());
+          line.turn_deg = side == 0 ? lands[ci].left_turn_deg : lands[ci].right_turn_deg;
+          line.sharp = o.sharp > 0 ? line.mean_curvature > rep.sharp : line.turn_deg >= o.sharp_turn_deg;
+          placed_points.push_back(at);
+          smooth(line, placed_points.back(), o.points_per_control);
+          out.lines.push_back(std::move(line));
+        }
+        offset += c.points.size();
+        continue;
+      }
       FeatureLine line;
       line.type = type;
       line.closed = c.closed;
@@ -417,7 +453,7 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
     }
     for (std::size_t i = first; i < out.lines.size(); ++i) {
       FeatureLine& line = out.lines[i];
-      if (line.spline.empty() || line.closed) continue;
+      if (line.spline.empty() || line.closed || line.junction_ends == 0) continue;
       std::vector<Vec3d> pts = placed_points[i - first];
       bool moved = false;
       for (int end = 0; end < 2; ++end) {

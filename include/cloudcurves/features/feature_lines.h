@@ -5,6 +5,7 @@
 #include <cloudcurves/features/feature_graph.h>
 #include <cloudcurves/features/crest_lines.h>
 #include <cloudcurves/features/facet_stripes.h>
+#include <cloudcurves/features/land_split.h>
 #include <cloudcurves/features/feature_points.h>
 #include <cloudcurves/features/line_growing.h>
 #include <cloudcurves/index/kdtree.h>
@@ -59,6 +60,8 @@ struct FeatureLineOptions {
   bool place_on_crease = true;       // local: move lines across onto the crease between samples
   FacetStripeOptions facet_stripes;  // local: the facet edges of a tessellated curved surface go
                                      // (facet_stripes.h); max_turn_deg 0 keeps them
+  bool split_lands = true;           // local: a line on a narrow flat between two creases becomes
+  LandSplitOptions land_split;       // the two creases' lines (land_split.h)
   double sharp_turn_deg = 60;        // a line is sharp when the surface turns across it by at least
                                      // this (the median over its points of the angle between the
                                      // planes on either side): a tool's cutting edge, a CAD part's
@@ -93,6 +96,7 @@ struct FeatureLineReport {
   std::size_t ridge_crests = 0, valley_crests = 0;  // local growing: the crest points linked
   std::size_t closed_ends = 0, open_ends = 0;  // method.md B.7.1 results
   std::size_t facet_stripes = 0;       // lines left out as facet edges (facet_stripes.h)
+  std::size_t land_splits = 0;         // lines replaced by the two creases beside them (land_split.h)
   std::size_t junctions = 0, continued_junctions = 0;
   double seconds_growing = 0, seconds_cleaning = 0, seconds_modification = 0, seconds_smoothing = 0;
 };
