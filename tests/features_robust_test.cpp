@@ -229,8 +229,7 @@ TEST(GearLines, BothEdgesOfANarrowTipLandAreFound) {
   SCOPED_TRACE(::testing::Message() << "spacing " << split.spacing << " without the split: recall " << without.recall
                                     << " precision " << without.precision);
   // Measured with seeds 7-9: 8-14 of the 16 tips split; ridge recall 0.51-0.53 -> 0.57-0.62,
-  // precision 0.58-0.61 -> 0.62-0.66 (the ridges include the caps' outlines, which the 30
-  // neighbours round at their corners with the tips).
+  // precision 0.58-0.61 -> 0.62-0.66.
   EXPECT_GE(split.lines.report.land_splits, 8u);
   EXPECT_EQ(one.lines.report.land_splits, 0u);
   EXPECT_GE(with.recall, without.recall + 0.05) << with.recall;
