@@ -192,6 +192,45 @@ TEST(GearLines, FoundThroughNoiseUpToTwiceTheSpacing) {
   }
 }
 
+TEST(GearLines, UnderNoiseTheSurroundingsAreMeasuredInNoiseWidths) {
+  // With noise of two spacings the estimates see a crease over a band that grows with the noise,
+  // not with the spacing; surroundings 6-12 spacings away still lie in it, and a tooth's tip,
+  // rounded by the noise, stands out of nothing. The ring is in units of max(spacing, noise).
+  const TriangleMesh gear = gear_mesh();
+  const std::vector<test::Crease> creases = test::mesh_creases(gear);
+  Cloud noisy = sampled_mesh(gear, 60000, 7);
+  double spacing = 0;
+  {
+    const KdTree tree(noisy);
+    spacing = median_spacing(tree);
+  }
+  std::mt19937_64 random(21);
+  std::normal_distribution<float> normal(0, static_cast<float>(2 * spacing));
+  for (Vec3f& p : noisy.points) p += Vec3f(normal(random), normal(random), normal(random));
+  const KdTree tree = index_cloud(noisy);
+  FeaturePipeline pipeline(noisy, tree);
+  ASSERT_TRUE(pipeline.denoised());
+  const double scale = pipeline.noise().sigma / pipeline.spacing();
+  ASSERT_GT(scale, 1.5);
+  FeatureLineOptions in_spacings;  // the ring 6-12 spacings, as before
+  in_spacings.ring.inner_spacings /= scale;
+  in_spacings.ring.outer_spacings /= scale;
+  const FeatureLines by_noise = pipeline.extract(CurvatureOptions{}, FeatureLineOptions{});
+  const FeatureLines by_spacing = pipeline.extract(CurvatureOptions{}, in_spacings);
+  const double tolerance = 3 * spacing, step = 0.25 * spacing;
+  const auto truth = test::densified(test::crease_polylines(creases), step);
+  const auto score = [&](const FeatureLines& lines) {
+    return test::ridge_recall_precision(test::densified(test::polylines(lines, noisy.origin), step), truth, tolerance);
+  };
+  const test::RidgeScore a = score(by_noise), b = score(by_spacing);
+  SCOPED_TRACE(::testing::Message() << "noise ring: recall " << a.recall << " precision " << a.precision
+                                    << "; spacing ring: recall " << b.recall << " precision " << b.precision);
+  // Measured: recall 0.77 -> 0.80, precision 0.91 -> 0.90 (all creases, within 3 spacings).
+  EXPECT_GE(a.recall, b.recall + 0.02);
+  EXPECT_GE(a.precision, b.precision - 0.03);
+  EXPECT_GE(a.recall, 0.75);
+}
+
 TEST(GearLines, LinesLieOnTheCreaseBetweenTheSamples) {
   const TriangleMesh gear = gear_mesh();
   const Extraction r = extract(sampled_mesh(gear, 60000, 8));

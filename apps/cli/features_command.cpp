@@ -195,7 +195,7 @@ Command add_features_command(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   sub->add_option("--ring", o->ring,
                   "With --strength prominence: the surroundings a point is compared with, the ring between "
-                  "INNER and OUTER spacings")
+                  "INNER and OUTER spacings (noise widths where the measured noise exceeds the spacing)")
       ->expected(2)
       ->check(non_negative_number())
       ->capture_default_str();

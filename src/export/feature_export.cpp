@@ -36,6 +36,7 @@ nlohmann::json parameters_json(const FeatureParameters& p) {
           {"noise_ratio", p.noise_ratio},
           {"sigma", p.sigma},
           {"strength", p.prominence ? "prominence" : "curvature"},
+          {"ring", {p.ring_inner, p.ring_outer}},
           {"outliers_removed", p.outliers_removed},
           {"noise_sigma", p.noise_sigma},
           {"denoised", p.denoised},

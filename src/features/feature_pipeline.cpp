@@ -192,6 +192,18 @@ SigmaChoice FeaturePipeline::automatic_sigma(const CurvatureOptions& estimate, c
   return cloudcurves::automatic_sigma(input, spacing_, options);
 }
 
+FeatureLineOptions FeaturePipeline::with_noise_ring(const FeatureLineOptions& lines) const {
+  // Under noise the estimates see a crease over a band that grows with the noise (the denoising
+  // plane, the smoothing), not with the spacing: the surroundings it is compared with start
+  // beyond that band. Ring distances are in units of max(spacing, noise).
+  FeatureLineOptions out = lines;
+  const double scale = denoised_ && spacing_ > 0 ? std::max(1.0, noise_.sigma / spacing_) : 1.0;
+  out.ring.inner_spacings *= scale;
+  out.ring.outer_spacings = std::min(50.0, out.ring.outer_spacings * scale);
+  if (!(out.ring.outer_spacings > out.ring.inner_spacings)) out.ring = lines.ring;
+  return out;
+}
+
 FeatureLines FeaturePipeline::extract(const CurvatureOptions& estimate, const FeatureLineOptions& lines,
                                       const ProgressFn& progress) {
   validate(lines, "features");
@@ -219,7 +231,7 @@ FeatureLines FeaturePipeline::extract(const CurvatureOptions& estimate, const Fe
     reach[r] = f.kept.spacing[w];
   }
   const FeatureInput input{m, canonical_cloud_.points.data(), k1.data(), k2.data(), d1.data(), d2.data(), reach.data()};
-  FeatureLines result = extract_feature_lines(input, *canonical_tree_, spacing_, lines, progress);
+  FeatureLines result = extract_feature_lines(input, *canonical_tree_, spacing_, with_noise_ring(lines), progress);
   for (FeatureLine& line : result.lines)
     for (std::uint32_t& p : line.points) p = canonical_[p];
   return result;
@@ -237,6 +249,9 @@ FeatureParameters FeaturePipeline::parameters(const CurvatureOptions& estimate, 
   p.sigma = result.report.sigma;
   p.sigma_automatic = result.report.automatic_sigma;
   p.prominence = lines.prominence;
+  const FeatureLineOptions used = with_noise_ring(lines);
+  p.ring_inner = used.ring.inner_spacings * spacing_;
+  p.ring_outer = used.ring.outer_spacings * spacing_;
   p.outliers_removed = dropped_;
   p.noise_sigma = noise_.sigma;
   p.denoised = denoised_;

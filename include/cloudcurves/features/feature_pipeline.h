@@ -43,6 +43,7 @@ struct FeatureParameters {
   double sigma = 0;
   bool sigma_automatic = false;
   bool prominence = true;  // "strength": prominence or curvature
+  double ring_inner = 0, ring_outer = 0;  // the prominence's surroundings used, cloud units
   std::size_t outliers_removed = 0;
   double noise_sigma = 0;
   bool denoised = false;
@@ -106,6 +107,7 @@ class FeaturePipeline {
   std::vector<Vec3f> normals_per_point() const;
 
  private:
+  FeatureLineOptions with_noise_ring(const FeatureLineOptions& lines) const;
   const Cloud& cloud_;
   Cloud work_;                             // the kept points in their tree's order
   std::unique_ptr<KdTree> work_tree_;
