@@ -173,27 +173,36 @@ LandFit fit_land(const FeatureInput& input, const KdTree& tree, double spacing, 
     p.h.push_back(h);
   }
   p.finish();
-  // The best single kink and the best pair, on a grid of half a spacing, then refined by tenths.
+  // The best single kink and the best pair, on a grid of one spacing, then refined by quarters
+  // and by tenths around the best.
   const double g = o.min_offset_spacings;
   KinkFit kink;
-  for (double k = -w; k <= w + 1e-9; k += 0.5) {
+  for (double k = -w; k <= w + 1e-9; k += 1) {
     const KinkFit f = fit_kink(p, k, min_side);
     if (f.misfit < kink.misfit) kink = f;
   }
   TwoKinkFit two;
-  for (double l = -w; l <= -g + 1e-9; l += 0.5)
-    for (double r = g; r <= w + 1e-9; r += 0.5) {
+  for (double l = -w; l <= -g + 1e-9; l += 1)
+    for (double r = g; r <= w + 1e-9; r += 1) {
       const TwoKinkFit f = fit_two_kinks(p, l, r, min_side);
       if (f.misfit < two.misfit) two = f;
     }
   if (!std::isfinite(two.misfit) || !std::isfinite(kink.misfit)) return out;
-  const TwoKinkFit coarse = two;
-  for (double dl = -0.4; dl <= 0.4 + 1e-9; dl += 0.1)
-    for (double dr = -0.4; dr <= 0.4 + 1e-9; dr += 0.1) {
-      const double l = std::min(coarse.left + dl, -g), r = std::max(coarse.right + dr, g);
-      const TwoKinkFit f = fit_two_kinks(p, l, r, min_side);
-      if (f.misfit < two.misfit) two = f;
+  for (const double step : {0.25, 0.1}) {
+    const double reach = 3 * step + 1e-9;
+    const KinkFit best_kink = kink;
+    for (double d = -reach; d <= reach; d += step) {
+      const KinkFit f = fit_kink(p, std::clamp(best_kink.k + d, -w, w), min_side);
+      if (f.misfit < kink.misfit) kink = f;
     }
+    const TwoKinkFit best = two;
+    for (double dl = -reach; dl <= reach; dl += step)
+      for (double dr = -reach; dr <= reach; dr += step) {
+        const double l = std::clamp(best.left + dl, -w, -g), r = std::clamp(best.right + dr, g, w);
+        const TwoKinkFit f = fit_two_kinks(p, l, r, min_side);
+        if (f.misfit < two.misfit) two = f;
+      }
+  }
   // Tests: the pair explains most of what one kink leaves, both kinks turn the line's way by at
   // least min_turn, and the flat between them is flat.
   if (!(two.misfit <= o.max_misfit_ratio * kink.misfit)) return out;
@@ -230,14 +239,41 @@ std::vector<LandLines> split_lands(const FeatureInput& input, const KdTree& tree
     }
     first[l + 1] = all.size();
   }
+  // First up to 16 points spread along each line; the rest of a line only where at least half
+  // the needed share of those is on a flat (most lines are single creases).
   std::vector<LandFit> fits(all.size());
-#pragma omp parallel if (all.size() > 256)
-  {
-    std::vector<Neighbour> found;
+  const auto fit_all = [&](const std::vector<std::size_t>& which) {
+#pragma omp parallel if (which.size() > 256)
+    {
+      std::vector<Neighbour> found;
 #pragma omp for schedule(dynamic, 64)
-    for (std::int64_t k = 0; k < static_cast<std::int64_t>(all.size()); ++k)
-      fits[k] = fit_land(input, tree, spacing, all[k], sign, o, found);
+      for (std::int64_t w = 0; w < static_cast<std::int64_t>(which.size()); ++w)
+        fits[which[w]] = fit_land(input, tree, spacing, all[which[w]], sign, o, found);
+    }
+  };
+  constexpr std::size_t kScreen = 16;
+  std::vector<std::size_t> screen, rest;
+  std::vector<std::uint8_t> screened(all.size(), 0);
+  for (std::size_t l = 0; l < lines.size(); ++l) {
+    const std::size_t count = first[l + 1] - first[l], step = (count + kScreen - 1) / kScreen;
+    for (std::size_t k = 0; k < count; k += std::max<std::size_t>(step, 1)) {
+      screen.push_back(first[l] + k);
+      screened[first[l] + k] = 1;
+    }
   }
+  fit_all(screen);
+  for (std::size_t l = 0; l < lines.size(); ++l) {
+    std::size_t tried = 0, lands = 0;
+    for (std::size_t k = first[l]; k < first[l + 1]; ++k)
+      if (screened[k]) {
+        ++tried;
+        lands += fits[k].land;
+      }
+    if (static_cast<double>(lands) < 0.5 * o.min_fraction * static_cast<double>(tried)) continue;
+    for (std::size_t k = first[l]; k < first[l + 1]; ++k)
+      if (!screened[k]) rest.push_back(k);
+  }
+  fit_all(rest);
   std::vector<LandLines> out(lines.size());
   for (std::size_t l = 0; l < lines.size(); ++l) {
     const std::size_t begin = first[l], end = first[l + 1], count = end - begin;
