@@ -127,39 +127,6 @@ TEST(FeaturePoints, ThresholdsAndAutomaticSigma) {
   EXPECT_TRUE(std::isnan(feature_curvature(NAN, 1.f)));
 }
 
-TEST(FeaturePoints, ProminenceOverEveryStridethPointAgreesWithAllPoints) {
-  // A ridge band on a face whose curvature rises slowly across the plane: the ring's median over
-  // every 4th point (what a ring twice as wide uses under noise) is the median over all of them,
-  // to within the field's change over the ring, and the band still stands out by its own kappa.
-  auto f = grid_field(10, 0.05, 1.f, [](double x, double y) {
-    return along_curve([](double) { return 5.0; }, [](double) { return 0.0; }, x, y, 0.16);
-  });
-  for (std::size_t i = 0; i < f->cloud.size(); ++i)
-    if (f->k2[i] == 0) f->k1[i] += 0.03f * f->cloud.points[i].x();  // the band and the face alike
-  const FeatureInput in = f->input();
-  ProminenceOptions all, sparse;
-  sparse.stride = 4;
-  const std::vector<float> a = feature_prominence(in, *f->tree, 0.05, all);
-  const std::vector<float> b = feature_prominence(in, *f->tree, 0.05, sparse);
-  std::size_t compared = 0, close = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if (!(std::abs(a[i]) > 0)) continue;
-    ++compared;
-    close += std::abs(a[i] - b[i]) <= 0.02f;  // the face's kappa changes by 0.018 over the ring
-  }
-  ASSERT_GT(compared, 10000u);
-  EXPECT_GE(static_cast<double>(close) / compared, 0.99);
-  // On the crest, the band's kappa above the face's around it.
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const Vec3f& p = f->cloud.points[i];
-    if (std::abs(p.y() - 5) < 1e-3 && p.x() > 2 && p.x() < 8) {
-      EXPECT_NEAR(b[i], 1.f, 0.03f) << p.transpose();  // kappa 1 + 0.03 x, the face around 0.03 x
-    }
-  }
-  sparse.stride = 0;
-  EXPECT_THROW(feature_prominence(in, *f->tree, 0.05, sparse), Error);
-}
-
 TEST(LineGrowing, FollowsARidgeAlongTheAxisOnly) {
   const auto c = [](double x) { return 5 + 0.8 * std::sin(x / 1.5); };
   const auto dc = [](double x) { return 0.8 / 1.5 * std::cos(x / 1.5); };

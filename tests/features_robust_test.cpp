@@ -468,6 +468,38 @@ TEST(Pose, LinesOfARotatedCloudAreTheRotatedLines) {
   }
 }
 
+TEST(Pose, LinesOfARotatedNoisyCloudAreTheRotatedLines) {
+  // Under noise the denoising, the noise-width ring and the crest choices are near ties
+  // everywhere, so the rounding of a rotated cloud's coordinates tips a few; nothing may follow
+  // the pose itself (a ring median over every k-th point by canonical index did: near-equal
+  // distances from the centroid swap ranks, and the pinion with 0.25% noise agreed with its
+  // rotation to F1 0.88 within half a spacing, this gear 0.93-0.94). Measured 1.00.
+  const TriangleMesh gear = gear_mesh();
+  Cloud base = sampled_mesh(gear, 40000, 12);
+  double spacing = 0;
+  {
+    const KdTree tree(base);
+    spacing = median_spacing(tree);
+  }
+  std::mt19937_64 random(5);
+  std::normal_distribution<float> noise(0, static_cast<float>(2 * spacing));
+  for (Vec3f& p : base.points) p += Vec3f(noise(random), noise(random), noise(random));
+  const Extraction original = extract(base);
+  ASSERT_GT(original.lines.lines.size(), 20u);
+  std::normal_distribution<double> normal;
+  for (int trial = 0; trial < 2; ++trial) {
+    const Eigen::Quaterniond q = Eigen::Quaterniond(normal(random), normal(random), normal(random), normal(random)).normalized();
+    const Eigen::Matrix3d rot = q.toRotationMatrix();
+    Cloud moved = base;
+    for (Vec3f& p : moved.points) p = (rot * (base.origin + p.cast<double>())).cast<float>();
+    const Extraction rotated = extract(moved);
+    const test::RidgeScore s = agreement(original, rotated, [&](const Vec3d& p) { return Vec3d(rot.transpose() * p); },
+                                        0.5 * original.spacing);
+    SCOPED_TRACE(trial);
+    EXPECT_GE(test::f1(s), 0.95) << s.precision << " " << s.recall;
+  }
+}
+
 TEST(Pose, LinesOfAScaledCloudAreTheScaledLines) {
   // Inches to millimetres, millimetres to metres: nothing measured from the cloud is rounded in
   // its own unit (only ratios of its lengths are), so the lines scale with it (1.00).

@@ -201,8 +201,6 @@ FeatureLineOptions FeaturePipeline::with_noise_ring(const FeatureLineOptions& li
   out.ring.inner_spacings *= scale;
   out.ring.outer_spacings = std::min(50.0, out.ring.outer_spacings * scale);
   if (!(out.ring.outer_spacings > out.ring.inner_spacings)) out.ring = lines.ring;
-  // As many points in the wider ring as in the plain one: every scale^2-th (canonical order).
-  out.ring.stride = std::max<std::uint32_t>(lines.ring.stride, static_cast<std::uint32_t>(scale * scale));
   return out;
 }
 

@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <memory>
 #include <string>
 
 namespace cloudcurves {
@@ -66,21 +65,6 @@ std::vector<float> feature_prominence(const FeatureInput& input, const KdTree& t
   const std::size_t n = input.size;
   std::vector<float> kappa(n), out(n);
   for (std::size_t i = 0; i < n; ++i) kappa[i] = out[i] = feature_curvature(input.k1[i], input.k2[i]);
-  if (o.stride < 1) throw Error("feature_prominence: stride must be at least 1");
-  // The surroundings from every stride-th point, with a tree of their own.
-  Cloud sparse;
-  std::vector<float> sparse_kappa;
-  std::unique_ptr<KdTree> sparse_tree;
-  if (o.stride > 1) {
-    for (std::size_t i = 0; i < n; i += o.stride)
-      if (std::isfinite(kappa[i])) {
-        sparse.points.push_back(input.positions[i]);
-        sparse_kappa.push_back(kappa[i]);
-      }
-    if (!sparse.points.empty()) sparse_tree = std::make_unique<KdTree>(sparse);
-  }
-  const KdTree& ring_tree = sparse_tree ? *sparse_tree : tree;
-  const float* ring_kappa = sparse_tree ? sparse_kappa.data() : kappa.data();
   const float inner2 = static_cast<float>(o.inner_spacings * o.inner_spacings * spacing * spacing);
   const float outer = static_cast<float>(o.outer_spacings * spacing);
   const float candidate = static_cast<float>(0.01 / spacing);
@@ -93,10 +77,10 @@ std::vector<float> feature_prominence(const FeatureInput& input, const KdTree& t
       const auto i = static_cast<std::size_t>(s);
       const float k = kappa[i];
       if (!(std::abs(k) >= candidate)) continue;
-      ring_tree.radius_unordered(input.positions[i], outer, found);  // a median: order-free
+      tree.radius_unordered(input.positions[i], outer, found);  // a median: order-free
       ring.clear();
       for (const Neighbour& f : found)
-        if (f.dist2 >= inner2 && std::isfinite(ring_kappa[f.index])) ring.push_back(ring_kappa[f.index]);
+        if (f.dist2 >= inner2 && std::isfinite(kappa[f.index])) ring.push_back(kappa[f.index]);
       if (ring.empty()) continue;  // nothing around it to compare with: kappa as it is
       const float m = static_cast<float>(median_of(ring));
       const float p = k > 0 ? k - std::max(0.f, m) : k - std::min(0.f, m);

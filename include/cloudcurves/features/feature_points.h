@@ -19,8 +19,6 @@ std::vector<std::uint32_t> feature_points(const std::vector<float>& strength, Fe
 struct ProminenceOptions {
   double inner_spacings = 6;  // the surroundings: points between these distances (x spacing),
   double outer_spacings = 12; // beyond the few spacings over which the fit still sees a crease
-  std::uint32_t stride = 1;   // the ring's median over every stride-th point (by index) only: a
-                              // ring of k times the radius holds k^2 times the points
 };
 
 // Curvature above its surroundings, signed like kappa: for a ridge candidate (kappa > 0),
