@@ -373,11 +373,21 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
       rep.facet_stripes += chains.size() - kept;
       chains.resize(kept);
     }
+    // Lines on a narrow flat between two creases: the two creases' lines instead (their points
+    // are on the creases already, so they are not placed).
+    std::vector<LandLines> lands(chains.size());
+    if (local && o.split_lands && !chains.empty()) {
+      std::vector<std::vector<std::uint32_t>> lines;
+      for (const Chain& c : chains) lines.push_back(c.points);
+      lands = split_lands(input, tree, spacing, type == FeatureType::ridge ? 1 : -1, lines, o.land_split);
+    }
+    const auto is_split = [&](std::size_t ci) { return !lands[ci].left.empty(); };
     // Where each line point is drawn: on the crease between the samples (local), or on the
     // sample itself (the paper). One call for all lines of the type, so that the feature points'
     // tree is built once.
     std::vector<std::uint32_t> all_line_points;
-    for (const Chain& c : chains) all_line_points.insert(all_line_points.end(), c.points.begin(), c.points.end());
+    for (std::size_t ci = 0; ci < chains.size(); ++ci)
+      if (!is_split(ci)) all_line_points.insert(all_line_points.end(), chains[ci].points.begin(), chains[ci].points.end());
     std::vector<Vec3d> all_placed;
     std::vector<float> all_turn;
     if (local && o.place_on_crease) {
@@ -385,22 +395,24 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
     } else {
       for (std::uint32_t p : all_line_points) all_placed.push_back(positions[p].cast<double>());
     }
-    // Lines on a narrow flat between two creases: the two creases' lines instead.
-    std::vector<LandLines> lands;
-    if (local && o.split_lands && !chains.empty()) {
-      std::vector<std::vector<std::uint32_t>> lines;
-      for (const Chain& c : chains) lines.push_back(c.points);
-      lands = split_lands(input, tree, spacing, type == FeatureType::ridge ? 1 : -1, lines, o.land_split);
-    }
+    const auto mean_strength = [&](const Chain& c) {
+      double sum = 0;
+      for (std::uint32_t p : c.points) sum += strength[p];
+      return sum / static_cast<double>(c.points.size());
+    };
+    // Sharp where the surface folds (the turn across the line); the paper's K(l) rule when asked
+    // for, or where no turn was measured.
+    const auto sharp = [&](const FeatureLine& line) {
+      return o.sharp > 0 || !std::isfinite(line.turn_deg) ? line.mean_curvature > rep.sharp
+                                                          : line.turn_deg >= o.sharp_turn_deg;
+    };
     const std::size_t first = out.lines.size();
     std::vector<std::vector<Vec3d>> placed_points;  // per line of this type, for the refit below
     std::size_t offset = 0;
     for (std::size_t ci = 0; ci < chains.size(); ++ci) {
       const Chain& c = chains[ci];
-      if (!lands.empty() && !lands[ci].left.empty()) {
+      if (is_split(ci)) {
         ++rep.land_splits;
-        double sum = 0;
-        for (std::uint32_t p : c.points) sum += strength[p];
         for (int side = 0; side < 2; ++side) {
           FeatureLine line;
           line.type = type;
@@ -414,14 +426,13 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
                 (line.points.empty() || line.points.back() != nearest))
               line.points.push_back(nearest);
           }
-          line.mean_curvature = sum / static_cast<double>(c.points.size());
+          line.mean_curvature = mean_strength(c);
           line.turn_deg = side == 0 ? lands[ci].left_turn_deg : lands[ci].right_turn_deg;
-          line.sharp = o.sharp > 0 ? line.mean_curvature > rep.sharp : line.turn_deg >= o.sharp_turn_deg;
+          line.sharp = sharp(line);
           placed_points.push_back(at);
           smooth(line, placed_points.back(), o.points_per_control);
           out.lines.push_back(std::move(line));
         }
-        offset += c.points.size();
         continue;
       }
       FeatureLine line;
@@ -429,14 +440,9 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
       line.closed = c.closed;
       line.points = c.points;
       line.junction_ends = c.junction_ends;
-      double sum = 0;
-      for (std::uint32_t p : c.points) sum += strength[p];
-      line.mean_curvature = sum / static_cast<double>(c.points.size());
+      line.mean_curvature = mean_strength(c);
       line.turn_deg = median_turn(all_turn, offset, c.points.size());
-      // Sharp where the surface folds (the turn across the line); the paper's K(l) rule when
-      // asked for, or where no turn was measured.
-      line.sharp = o.sharp > 0 || !std::isfinite(line.turn_deg) ? line.mean_curvature > rep.sharp
-                                                                 : line.turn_deg >= o.sharp_turn_deg;
+      line.sharp = sharp(line);
       placed_points.emplace_back(all_placed.begin() + static_cast<std::ptrdiff_t>(offset),
                                  all_placed.begin() + static_cast<std::ptrdiff_t>(offset + c.points.size()));
       offset += c.points.size();
