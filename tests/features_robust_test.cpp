@@ -266,12 +266,15 @@ TEST(GearLines, BothEdgesOfANarrowTipLandAreFound) {
   };
   const test::RidgeScore with = score(split), without = score(one);
   SCOPED_TRACE(::testing::Message() << "spacing " << split.spacing << " without the split: recall " << without.recall
-                                    << " precision " << without.precision);
-  // Measured with seeds 7-9: 8-14 of the 16 tips split; ridge recall 0.51-0.53 -> 0.57-0.62,
-  // precision 0.58-0.61 -> 0.62-0.66.
-  EXPECT_GE(split.lines.report.land_splits, 8u);
+                                    << " precision " << without.precision << "; with it: recall " << with.recall
+                                    << " precision " << with.precision << ", " << split.lines.report.land_splits
+                                    << " splits");
+  // Measured with seed 9: 4 of the 16 tips split (8-14 with seeds 7-9 before free ends beside a
+  // crease were trimmed: some tip lines read as beside the tip's edges and go before the split
+  // sees them); ridge recall 0.51 -> 0.56, precision 0.73 -> 0.77.
+  EXPECT_GE(split.lines.report.land_splits, 3u);
   EXPECT_EQ(one.lines.report.land_splits, 0u);
-  EXPECT_GE(with.recall, without.recall + 0.05) << with.recall;
+  EXPECT_GE(with.recall, without.recall + 0.04) << with.recall;
   EXPECT_GE(with.precision, without.precision + 0.02) << with.precision;
 }
 

@@ -2,6 +2,7 @@
 // (ground-truth scar boundaries from its construction), a noisy stone tool, a box (12 edges) and
 // a plane (nothing). The whole pipeline (FeaturePipeline: stray points, spacing, estimates,
 // lines), all with its defaults.
+#include <cloudcurves/core/error.h>
 #include <cloudcurves/core/parallel.h>
 #include <cloudcurves/estimate/curvature.h>
 #include <cloudcurves/features/feature_pipeline.h>
@@ -145,6 +146,83 @@ TEST(BoxLines, TheTwelveEdgesAndNothingElse) {
   EXPECT_GE(recall.recall, 0.95);
   EXPECT_GE(precision.precision, 0.97);
   for (const auto& l : e.lines.lines) EXPECT_EQ(l.type, FeatureType::ridge);
+}
+
+TEST(BoxLines, LinesStayOnTheEdgesUpToTheCorners) {
+  // Two things took lines off a box's edges: spurs, where a crest point a few spacings out on a
+  // face was the strongest across its own line direction and the line ran out to it (and closing
+  // then carried on from there), and lines joined round a corner, whose one smooth B-spline cut
+  // the corner. Now free ends beside the crease are cut back to it (end_trim.h) and the runs
+  // between a line's corners are fitted apart (line_smoothing.h).
+  sample::SampleOptions o;
+  o.points = 60000;
+  o.seed = 5;
+  const Vec3d size(40, 30, 20);
+  const Cloud box = sample::sample_box(size, o);
+  std::vector<std::vector<Vec3d>> edges;
+  const Vec3d h = size / 2;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int s1 : {-1, 1})
+      for (int s2 : {-1, 1}) {
+        Vec3d a, b;
+        a[axis] = -h[axis];
+        b[axis] = h[axis];
+        a[(axis + 1) % 3] = b[(axis + 1) % 3] = s1 * h[(axis + 1) % 3];
+        a[(axis + 2) % 3] = b[(axis + 2) % 3] = s2 * h[(axis + 2) % 3];
+        edges.push_back({a, b});
+      }
+  const sample::PolylineDistance to_edges(edges, 1.0);
+  // Mean distance of the lines (every 0.1 spacing along them) to the nearest edge, in spacings.
+  auto mean_distance = [&](const Extracted& e, std::size_t* corners_cut) {
+    double sum = 0;
+    std::size_t n = 0;
+    *corners_cut = 0;
+    for (const auto& l : e.lines.lines)
+      for (std::size_t k = 1; k < l.polyline.size(); ++k) {
+        const Vec3d a = l.polyline[k - 1] + e.cloud.origin, b = l.polyline[k] + e.cloud.origin;
+        const int steps = std::max(1, static_cast<int>((b - a).norm() / (0.1 * e.spacing)));
+        for (int j = 0; j < steps; ++j) {
+          const double d = to_edges.distance(a + (b - a) * (j + 0.5) / steps) / e.spacing;
+          sum += d;
+          ++n;
+          if (d > 0.5) ++*corners_cut;
+        }
+      }
+    return n ? sum / static_cast<double>(n) : INFINITY;
+  };
+  FeatureLineOptions before;
+  before.corner_turn_deg = 0;
+  before.trim_off_crease = false;
+  const Extracted kept = extract(box), smooth = extract(box, before);
+  std::size_t off_kept = 0, off_smooth = 0;
+  const double d_kept = mean_distance(kept, &off_kept), d_smooth = mean_distance(smooth, &off_smooth);
+  SCOPED_TRACE(::testing::Message() << "mean distance to the edges: " << d_kept << " spacings (" << off_kept
+                                    << " samples beyond half a spacing); without trimming and corners " << d_smooth
+                                    << " (" << off_smooth << ")");
+  // Measured: 0.16 spacings (2150 samples of 0.1 spacing beyond half a spacing); before, 0.37 (5400).
+  EXPECT_LT(d_kept, 0.2);
+  EXPECT_LT(d_kept, 0.5 * d_smooth);
+  EXPECT_LT(off_kept, off_smooth / 2);
+}
+
+TEST(FeatureLineOptionsCheck, CornerOptionsOutOfRangeAreRefusedByName) {
+  const Cloud box = sample::sample_box(Vec3d(4, 3, 2), sample::SampleOptions{});
+  FeatureLineOptions o;
+  o.corner_turn_deg = 180;
+  try {
+    extract(box, o);
+    FAIL() << "corner_turn_deg 180 accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("corner_turn_deg"), std::string::npos) << e.what();
+  }
+  o = FeatureLineOptions{};
+  o.corner_straight = -1;
+  try {
+    extract(box, o);
+    FAIL() << "corner_straight -1 accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("corner_straight"), std::string::npos) << e.what();
+  }
 }
 
 TEST(PlaneLines, NoLinesAndNoError) {

@@ -147,7 +147,7 @@ FeatureGraph link_crest_points(const FeatureInput& input, const std::vector<std:
 std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree, double spacing,
                                    const std::vector<float>& strength, const std::vector<std::uint32_t>& points,
                                    double sigma, const std::vector<std::uint32_t>& line_points, const CrestOptions& o,
-                                   std::vector<float>* turn_deg) {
+                                   std::vector<float>* turn_deg, std::vector<std::uint8_t>* off_crease) {
   validate(input, "place_on_crease");
   validate(o, "place_on_crease");
   if (tree.size() != input.size) throw Error("place_on_crease: the tree is over another cloud");
@@ -155,6 +155,7 @@ std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree
   const Subset s = make_subset(input, points, "place_on_crease");
   std::vector<Vec3d> out(line_points.size());
   if (turn_deg) turn_deg->assign(line_points.size(), NAN);
+  if (off_crease) off_crease->assign(line_points.size(), 0);
   const float half = static_cast<float>(0.5 * o.slice);
   const double min_dihedral_cos = std::cos(10 * M_PI / 180);
   const double gap = 1.5 * spacing, max_move = 3 * spacing;
@@ -214,7 +215,10 @@ std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree
       const double det = 1 - c * c;
       const double la = (ra - c * rb) / det, lb = (rb - c * ra) / det;
       const Vec3d x = q - la * na - lb * nb;
-      if (!x.allFinite() || (x - out[k]).norm() > max_move) break;
+      if (!x.allFinite() || (x - out[k]).norm() > max_move) {
+        if (off_crease && round == 0 && x.allFinite()) (*off_crease)[k] = 1;
+        break;
+      }
       q = x;
     }
     out[k] = q;

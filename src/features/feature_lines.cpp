@@ -15,6 +15,9 @@
 #include <map>
 #include <string>
 
+#include "end_trim.h"
+#include "line_smoothing.h"
+
 namespace cloudcurves {
 
 namespace {
@@ -179,25 +182,11 @@ double median_turn(const std::vector<float>& turns, std::size_t first, std::size
   return *mid;
 }
 
-void smooth(FeatureLine& line, const std::vector<Vec3d>& points, double points_per_control) {
-  // Equal consecutive points cannot be chord-length parametrised: drop repeats (a closed line keeps
-  // its repeated end point).
-  std::vector<Vec3d> q;
-  for (const Vec3d& p : points)
-    if (q.empty() || (p - q.back()).norm() > 0) q.push_back(p);
-  if (q.size() < 2) {
-    line.polyline = points;
-    return;
-  }
-  const auto controls = std::clamp<std::size_t>(
-      static_cast<std::size_t>(std::lround(static_cast<double>(q.size()) / points_per_control)), std::min<std::size_t>(4, q.size()),
-      q.size());
-  const CurveFit fit = fit_curve(q, std::max<std::size_t>(2, controls), 3);
-  line.spline = fit.curve;
-  const std::size_t samples = std::max<std::size_t>(2 * q.size(), 8);
-  line.polyline.clear();
-  for (std::size_t k = 0; k <= samples; ++k)
-    line.polyline.push_back(evaluate(fit.curve, fit.curve.start() + (fit.curve.end() - fit.curve.start()) * k / samples));
+void smooth(FeatureLine& line, const std::vector<Vec3d>& points, double points_per_control,
+            const features_detail::LineCorners& corners) {
+  features_detail::SmoothedLine smoothed = features_detail::smooth_line(points, points_per_control, corners);
+  line.spline = std::move(smoothed.spline);
+  line.polyline = std::move(smoothed.polyline);
 }
 
 }  // namespace
@@ -233,6 +222,9 @@ void validate(const FeatureLineOptions& o, const char* function) {
   check(o.sharp_factor > 0 && finite(o.sharp_factor), "sharp_factor", o.sharp_factor, "must be positive");
   check(o.junction_angle_deg >= 0 && o.junction_angle_deg < 90, "junction_angle_deg", o.junction_angle_deg, "must be in [0, 90)");
   check(o.points_per_control >= 1 && finite(o.points_per_control), "points_per_control", o.points_per_control, "must be >= 1");
+  check(o.corner_turn_deg >= 0 && o.corner_turn_deg < 180, "corner_turn_deg", o.corner_turn_deg, "must be in [0, 180) (0: off)");
+  check(o.corner_straight >= 0 && finite(o.corner_straight), "corner_straight", o.corner_straight, "must be >= 0 (0: not tested)");
+  check(o.noise >= 0 && finite(o.noise), "noise", o.noise, "must be >= 0 (0: not denoised)");
   check(o.ring.inner_spacings >= 0 && o.ring.outer_spacings > o.ring.inner_spacings && o.ring.outer_spacings <= 50,
         "ring.outer_spacings", o.ring.outer_spacings, "must exceed ring.inner_spacings >= 0 and be at most 50");
   validate(o.facet_stripes, function);
@@ -336,6 +328,10 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
     merge_close_junctions(graph, positions, strength, o.junction_merge_slices * rep.slice);
     const double strong = o.strong_factor * rep.sigma, min_strong = o.min_strong_spacings * spacing;
     prune(graph, positions, min_line, min_branch, &strength, strong, min_strong);
+    // Spurs off the crease go before closing, so that closing extends the line from the crease.
+    if (local && o.place_on_crease && o.trim_off_crease &&
+        features_detail::trim_off_crease_ends(graph, input, tree, spacing, signed_strength, points, rep.sigma, crest) > 0)
+      prune(graph, positions, min_line, min_branch, &strength, strong, min_strong);
     rep.seconds_cleaning += seconds_since(t0);
 
     t0 = std::chrono::steady_clock::now();
@@ -390,8 +386,10 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
       if (!is_split(ci)) all_line_points.insert(all_line_points.end(), chains[ci].points.begin(), chains[ci].points.end());
     std::vector<Vec3d> all_placed;
     std::vector<float> all_turn;
+    std::vector<std::uint8_t> all_off;
     if (local && o.place_on_crease) {
-      all_placed = place_on_crease(input, tree, spacing, signed_strength, points, rep.sigma, all_line_points, crest, &all_turn);
+      all_placed = place_on_crease(input, tree, spacing, signed_strength, points, rep.sigma, all_line_points, crest, &all_turn,
+                                   &all_off);
     } else {
       for (std::uint32_t p : all_line_points) all_placed.push_back(positions[p].cast<double>());
     }
@@ -405,6 +403,21 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
     const auto sharp = [&](const FeatureLine& line) {
       return o.sharp > 0 || !std::isfinite(line.turn_deg) ? line.mean_curvature > rep.sharp
                                                           : line.turn_deg >= o.sharp_turn_deg;
+    };
+    // Corners where creases meet at an angle stay corners (local mode; the paper's one smooth fit).
+    features_detail::LineCorners corners;
+    if (local && o.corner_turn_deg > 0) corners.window = 2 * rep.slice;
+    corners.min_turn_deg = o.corner_turn_deg;
+    corners.max_straight_rms = o.corner_straight;
+    corners.min_offset = 3 * o.noise;
+    std::map<std::uint32_t, int> graph_degree;
+    for (const auto& e : graph.edges) {
+      ++graph_degree[e[0]];
+      ++graph_degree[e[1]];
+    }
+    const auto degree_of = [&](std::uint32_t p) {
+      const auto it = graph_degree.find(p);
+      return it == graph_degree.end() ? 0 : it->second;
     };
     const std::size_t first = out.lines.size();
     std::vector<std::vector<Vec3d>> placed_points;  // per line of this type, for the refit below
@@ -430,7 +443,7 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
           line.turn_deg = side == 0 ? lands[ci].left_turn_deg : lands[ci].right_turn_deg;
           line.sharp = sharp(line);
           placed_points.push_back(at);
-          smooth(line, placed_points.back(), o.points_per_control);
+          smooth(line, placed_points.back(), o.points_per_control, corners);
           out.lines.push_back(std::move(line));
         }
         continue;
@@ -445,8 +458,29 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
       line.sharp = sharp(line);
       placed_points.emplace_back(all_placed.begin() + static_cast<std::ptrdiff_t>(offset),
                                  all_placed.begin() + static_cast<std::ptrdiff_t>(offset + c.points.size()));
+      if (o.trim_off_crease && !c.closed && all_off.size() >= offset + c.points.size()) {
+        // Free ends still beside the crease (where closing extended from them): cut back to it;
+        // a line beside it all along goes.
+        std::size_t from = 0, to = c.points.size();
+        const auto beside = [&](std::size_t k) { return all_off[offset + k] != 0; };
+        if (degree_of(c.points.front()) < 3)
+          while (to > from && beside(from)) ++from;
+        if (degree_of(c.points.back()) < 3)
+          while (to > from && beside(to - 1)) --to;
+        if (to - from < 2) {  // beside the crease all along: no line
+          placed_points.pop_back();
+          offset += c.points.size();
+          continue;
+        }
+        if (from > 0 || to < c.points.size()) {
+          const auto f = static_cast<std::ptrdiff_t>(from), t = static_cast<std::ptrdiff_t>(to);
+          line.points.assign(c.points.begin() + f, c.points.begin() + t);
+          std::vector<Vec3d>& pp = placed_points.back();
+          pp = std::vector<Vec3d>(pp.begin() + f, pp.begin() + t);
+        }
+      }
       offset += c.points.size();
-      smooth(line, placed_points.back(), o.points_per_control);
+      smooth(line, placed_points.back(), o.points_per_control, corners);
       out.lines.push_back(std::move(line));
     }
     // Lines that end on a junction in the middle of a continued line: move that end onto the
@@ -470,7 +504,7 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
         tip = closest_on(out.lines[it->second].spline, tip);
         moved = true;
       }
-      if (moved) smooth(line, pts, o.points_per_control);
+      if (moved) smooth(line, pts, o.points_per_control, corners);
     }
     rep.seconds_smoothing += seconds_since(t0);
   }

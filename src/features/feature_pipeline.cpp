@@ -201,6 +201,7 @@ FeatureLineOptions FeaturePipeline::with_noise_ring(const FeatureLineOptions& li
   out.ring.inner_spacings *= scale;
   out.ring.outer_spacings = std::min(50.0, out.ring.outer_spacings * scale);
   if (!(out.ring.outer_spacings > out.ring.inner_spacings)) out.ring = lines.ring;
+  if (denoised_) out.noise = noise_.sigma;
   return out;
 }
 

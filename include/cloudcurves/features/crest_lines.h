@@ -49,11 +49,13 @@ FeatureGraph link_crest_points(const FeatureInput& input, const std::vector<std:
 // (closing extensions) stay where they are. `tree` is over input.positions. With `turn_deg`,
 // also the angle in degrees between the two side planes at each placed point (how far the
 // surface turns across the line there; NaN where no plane fits on a side or the point was not
-// placed).
+// placed). With `off_crease`, 1 at each point whose side planes meet at more than 10 degrees
+// along a line more than 3 spacings away: a point on a face beside a crease, not on one.
 std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree, double spacing,
                                    const std::vector<float>& strength, const std::vector<std::uint32_t>& points,
                                    double sigma, const std::vector<std::uint32_t>& line_points,
-                                   const CrestOptions& options, std::vector<float>* turn_deg = nullptr);
+                                   const CrestOptions& options, std::vector<float>* turn_deg = nullptr,
+                                   std::vector<std::uint8_t>* off_crease = nullptr);
 
 void validate(const CrestOptions& options, const char* function);
 

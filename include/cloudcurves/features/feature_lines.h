@@ -58,6 +58,9 @@ struct FeatureLineOptions {
   double close_max_weak_slices = 4;  // but for gaps of at most this x d: a short break in a crease
                                      // is bridged, a run out over a face is not
   bool place_on_crease = true;       // local: move lines across onto the crease between samples
+  bool trim_off_crease = true;       // local, with placement: free ends that run off the crease
+                                     // onto a face are cut back to it, before closing and after
+                                     // placement (features/end_trim.h)
   FacetStripeOptions facet_stripes;  // local: the facet edges of a tessellated curved surface go
                                      // (facet_stripes.h); max_turn_deg 0 keeps them
   bool split_lands = true;           // local: a line on a narrow flat between two creases becomes
@@ -72,6 +75,13 @@ struct FeatureLineOptions {
   JunctionRule junctions = JunctionRule::continue_;
   double junction_angle_deg = 35;    // how far from straight two continuing branches may bend
   double points_per_control = 4;     // method.md B.8: line points per B-spline control point
+  double corner_turn_deg = 45;       // local: where a line turns by at least this between the chords
+                                     // 2 d before and after a point, and the runs either side are
+  double corner_straight = 0.1;      // straight (RMS off their lines at most this x 2 d), the
+                                     // B-spline keeps a corner (features/line_smoothing.h); 0: off
+  double noise = 0;                  // the scan's noise where its points were denoised (RMS, cloud
+                                     // units; FeaturePipeline sets it): a corner must stand 3 x
+                                     // this off the line's chord to be kept
 };
 
 struct FeatureLine {
