@@ -201,6 +201,10 @@ TEST(BoxLines, LinesStayOnTheEdgesUpToTheCorners) {
                                     << " (" << off_smooth << ")");
   // Measured: 0.16 spacings (2150 samples of 0.1 spacing beyond half a spacing); before, 0.37 (5400).
   EXPECT_LT(d_kept, 0.2);
+  EXPECT_GT(kept.lines.report.trimmed_points, 0u);
+  EXPECT_GT(kept.lines.report.corners, 0u);
+  EXPECT_EQ(smooth.lines.report.trimmed_points, 0u);
+  EXPECT_EQ(smooth.lines.report.corners, 0u);
   EXPECT_LT(d_kept, 0.5 * d_smooth);
   EXPECT_LT(off_kept, off_smooth / 2);
 }

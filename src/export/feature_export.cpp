@@ -89,6 +89,8 @@ std::string feature_lines_json(const Cloud& cloud, const FeatureLines& lines, co
                     {"closed_ends", r.closed_ends},
                     {"facet_stripes", r.facet_stripes},
                     {"land_splits", r.land_splits},
+                    {"trimmed_points", r.trimmed_points},
+                    {"corners", r.corners},
                     {"open_ends", r.open_ends}};
   if (r.automatic_sigma)
     root["report"]["sigma_rule"] = {{"median", r.sigma_choice.median},

@@ -182,11 +182,13 @@ double median_turn(const std::vector<float>& turns, std::size_t first, std::size
   return *mid;
 }
 
-void smooth(FeatureLine& line, const std::vector<Vec3d>& points, double points_per_control,
-            const features_detail::LineCorners& corners) {
+// Returns the number of corners kept.
+std::size_t smooth(FeatureLine& line, const std::vector<Vec3d>& points, double points_per_control,
+                   const features_detail::LineCorners& corners) {
   features_detail::SmoothedLine smoothed = features_detail::smooth_line(points, points_per_control, corners);
   line.spline = std::move(smoothed.spline);
   line.polyline = std::move(smoothed.polyline);
+  return smoothed.corners;
 }
 
 }  // namespace
@@ -329,9 +331,12 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
     const double strong = o.strong_factor * rep.sigma, min_strong = o.min_strong_spacings * spacing;
     prune(graph, positions, min_line, min_branch, &strength, strong, min_strong);
     // Spurs off the crease go before closing, so that closing extends the line from the crease.
-    if (local && o.place_on_crease && o.trim_off_crease &&
-        features_detail::trim_off_crease_ends(graph, input, tree, spacing, signed_strength, points, rep.sigma, crest) > 0)
-      prune(graph, positions, min_line, min_branch, &strength, strong, min_strong);
+    if (local && o.place_on_crease && o.trim_off_crease) {
+      const std::size_t trimmed =
+          features_detail::trim_off_crease_ends(graph, input, tree, spacing, signed_strength, points, rep.sigma, crest);
+      rep.trimmed_points += trimmed;
+      if (trimmed > 0) prune(graph, positions, min_line, min_branch, &strength, strong, min_strong);
+    }
     rep.seconds_cleaning += seconds_since(t0);
 
     t0 = std::chrono::steady_clock::now();
@@ -421,6 +426,7 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
     };
     const std::size_t first = out.lines.size();
     std::vector<std::vector<Vec3d>> placed_points;  // per line of this type, for the refit below
+    std::vector<std::size_t> line_corners;          // and the corners its spline keeps
     std::size_t offset = 0;
     for (std::size_t ci = 0; ci < chains.size(); ++ci) {
       const Chain& c = chains[ci];
@@ -443,7 +449,7 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
           line.turn_deg = side == 0 ? lands[ci].left_turn_deg : lands[ci].right_turn_deg;
           line.sharp = sharp(line);
           placed_points.push_back(at);
-          smooth(line, placed_points.back(), o.points_per_control, corners);
+          line_corners.push_back(smooth(line, placed_points.back(), o.points_per_control, corners));
           out.lines.push_back(std::move(line));
         }
         continue;
@@ -467,6 +473,7 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
           while (to > from && beside(from)) ++from;
         if (degree_of(c.points.back()) < 3)
           while (to > from && beside(to - 1)) --to;
+        rep.trimmed_points += c.points.size() - (to - from);
         if (to - from < 2) {  // beside the crease all along: no line
           placed_points.pop_back();
           offset += c.points.size();
@@ -480,7 +487,7 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
         }
       }
       offset += c.points.size();
-      smooth(line, placed_points.back(), o.points_per_control, corners);
+      line_corners.push_back(smooth(line, placed_points.back(), o.points_per_control, corners));
       out.lines.push_back(std::move(line));
     }
     // Lines that end on a junction in the middle of a continued line: move that end onto the
@@ -504,8 +511,9 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
         tip = closest_on(out.lines[it->second].spline, tip);
         moved = true;
       }
-      if (moved) smooth(line, pts, o.points_per_control, corners);
+      if (moved) line_corners[i - first] = smooth(line, pts, o.points_per_control, corners);
     }
+    for (std::size_t n : line_corners) rep.corners += n;
     rep.seconds_smoothing += seconds_since(t0);
   }
   report(progress, "smoothing", 1.0);

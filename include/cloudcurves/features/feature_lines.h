@@ -107,6 +107,8 @@ struct FeatureLineReport {
   std::size_t closed_ends = 0, open_ends = 0;  // method.md B.7.1 results
   std::size_t facet_stripes = 0;       // lines left out as facet edges (facet_stripes.h)
   std::size_t land_splits = 0;         // lines replaced by the two creases beside them (land_split.h)
+  std::size_t trimmed_points = 0;      // line points taken off free ends beside their crease (end_trim.h)
+  std::size_t corners = 0;             // corners kept in the lines' B-splines (line_smoothing.h)
   std::size_t junctions = 0, continued_junctions = 0;
   double seconds_growing = 0, seconds_cleaning = 0, seconds_modification = 0, seconds_smoothing = 0;
 };
