@@ -415,15 +415,7 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
     corners.min_turn_deg = o.corner_turn_deg;
     corners.max_straight_rms = o.corner_straight;
     corners.min_offset = 3 * o.noise;
-    std::map<std::uint32_t, int> graph_degree;
-    for (const auto& e : graph.edges) {
-      ++graph_degree[e[0]];
-      ++graph_degree[e[1]];
-    }
-    const auto degree_of = [&](std::uint32_t p) {
-      const auto it = graph_degree.find(p);
-      return it == graph_degree.end() ? 0 : it->second;
-    };
+    const std::vector<std::uint32_t> degree = degrees(graph);  // a chain end on a junction: >= 3
     const std::size_t first = out.lines.size();
     std::vector<std::vector<Vec3d>> placed_points;  // per line of this type, for the refit below
     std::vector<std::size_t> line_corners;          // and the corners its spline keeps
@@ -469,9 +461,9 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
         // a line beside it all along goes.
         std::size_t from = 0, to = c.points.size();
         const auto beside = [&](std::size_t k) { return all_off[offset + k] != 0; };
-        if (degree_of(c.points.front()) < 3)
+        if (degree[c.points.front()] < 3)
           while (to > from && beside(from)) ++from;
-        if (degree_of(c.points.back()) < 3)
+        if (degree[c.points.back()] < 3)
           while (to > from && beside(to - 1)) --to;
         rep.trimmed_points += c.points.size() - (to - from);
         if (to - from < 2) {  // beside the crease all along: no line

@@ -185,7 +185,7 @@ SmoothedLine smooth_line(const std::vector<Vec3d>& points, double points_per_con
     const double b = r + 1 == runs.size() ? 1.0 : a + lengths[r] / total;
     const auto map = [&](double u) { return a + (b - a) * (u - c.start()) / (c.end() - c.start()); };
     const std::size_t first_knot = r == 0 ? 0 : 4, last_knot = r + 1 == runs.size() ? c.knots.size() : c.knots.size() - 1;
-    for (std::size_t k = first_knot; k < last_knot; ++k) s.knots.push_back(k < 4 && r == 0 ? a : map(c.knots[k]));
+    for (std::size_t k = first_knot; k < last_knot; ++k) s.knots.push_back(map(c.knots[k]));
     s.control.insert(s.control.end(), c.control.begin() + (r == 0 ? 0 : 1), c.control.end());
     const std::size_t segments = std::max<std::size_t>(2, static_cast<std::size_t>(std::lround(static_cast<double>(samples) * lengths[r] / total)));
     sample(c, segments, r > 0, out.polyline);
