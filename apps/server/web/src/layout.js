@@ -18,21 +18,37 @@ export function initLayout({ onResize = () => {} } = {}) {
   const curves = recent.find((s) => s.id === 'curves-section');
   if (curves) recent = [...recent.filter((s) => s !== curves), curves];
 
+  // A section's opening is noted when it is first seen open, not only in its 'toggle' event: that
+  // event comes a task later, and a ResizeObserver fit that runs in between would otherwise take
+  // the section just opened for the least recently opened one and close it again.
+  const seenOpen = new Set(sections().filter((s) => s.open));
+  function noteOpenings() {
+    for (const s of sections()) {
+      if (!s.open) seenOpen.delete(s);
+      else if (!seenOpen.has(s)) {
+        seenOpen.add(s);
+        recent = [...recent.filter((x) => x !== s && x.isConnected), s];
+      }
+    }
+  }
+
   const overflows = () => panel.scrollHeight > panel.clientHeight + 1;
-  function fit(keep = null) {
+  // Closes the least recently opened sections until the panel fits; the most recent stays open.
+  function fit() {
     if (panel.clientHeight === 0) return;  // the drawer is closed
+    noteOpenings();
+    const keep = recent[recent.length - 1];
     for (const s of recent.slice()) {
       if (!overflows()) break;
       if (s === keep || !s.open) continue;
       if (sections().filter((x) => x.open).length <= 1) break;
       s.open = false;
+      seenOpen.delete(s);
     }
   }
 
   const watch = (s) => s.addEventListener('toggle', () => {
-    if (!s.open) return;
-    recent = [...recent.filter((x) => x !== s && x.isConnected), s];
-    fit(s);
+    if (s.open) fit();
   });
   sections().forEach(watch);
 
@@ -47,13 +63,14 @@ export function initLayout({ onResize = () => {} } = {}) {
   window.addEventListener('resize', () => fit());
   // A section whose contents grow later (a status line, the curve list, a preview) may push the
   // panel past the window: fit again then.
-  const grown = new ResizeObserver(() => fit(recent[recent.length - 1]));
+  const grown = new ResizeObserver(() => fit());
   sections().forEach((s) => grown.observe(s));
 
   // Sections added later (by other modules) take part too.
   const adopt = (s) => {
     if (recent.includes(s)) return;
     recent.unshift(s);
+    if (s.open) seenOpen.add(s);  // open from the start: not an opening to keep over the others
     watch(s);
     grown.observe(s);
   };

@@ -291,6 +291,25 @@ test('at 1280x800 every control is reachable without scrolling: headers always, 
   for (const id of sections) await page.locator(`#${id}`).evaluate((d) => (d.open = true));
 });
 
+test('a section opened stays open though the panel is refitted before its toggle event', async () => {
+  await page.setViewportSize({ width: 1280, height: 800 });
+  await page.reload();
+  await waitReady(page);
+  const closed = await page.evaluate(() => Array.from(document.querySelectorAll('#panel details.section'))
+    .filter((d) => !d.open).map((d) => d.id));
+  assert.ok(closed.length >= 1, 'every section fits at 1280x800: nothing to open');
+  for (const id of closed) {
+    // the click opens it now and fires 'toggle' a task later; the resize refits in between, as a
+    // ResizeObserver callback may
+    await page.locator(`#${id} > summary`).evaluate((s) => {
+      s.click();
+      window.dispatchEvent(new Event('resize'));
+    });
+    await page.evaluate(() => new Promise((done) => requestAnimationFrame(() => requestAnimationFrame(done))));
+    assert.ok(await page.locator(`#${id}`).evaluate((d) => d.open), `${id} closed again by the refit`);
+  }
+});
+
 test('tablets: the view takes at least 60% of the screen, the panel is a drawer, touch orbits', async () => {
   const { chromium } = await import('playwright-core');
   const browser = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: ['--no-sandbox', '--disable-gpu'] });
