@@ -368,6 +368,36 @@ TriangleMesh prism_mesh(int sides, double radius = 20, double half_height = 15) 
   return m;
 }
 
+// A bar along z whose cross-section is `profile` (star-shaped about the axis, anticlockwise),
+// z in [-half_height, half_height], caps fanned from the axis.
+TriangleMesh bar_mesh(const std::vector<Eigen::Vector2d>& profile, double half_height) {
+  TriangleMesh m;
+  const auto n = static_cast<std::uint32_t>(profile.size());
+  for (double z : {-half_height, half_height})
+    for (const auto& p : profile) m.vertices.emplace_back(p.x(), p.y(), z);
+  m.vertices.emplace_back(0, 0, -half_height);
+  m.vertices.emplace_back(0, 0, half_height);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    const std::uint32_t k1 = (k + 1) % n;
+    m.triangles.push_back({k, k1, n + k1});
+    m.triangles.push_back({k, n + k1, n + k});
+    m.triangles.push_back({2 * n + 1, n + k, n + k1});
+    m.triangles.push_back({2 * n, k1, k});
+  }
+  return m;
+}
+
+// Distance from (x, y) to the closed polygon `profile`.
+double distance_to_profile(const std::vector<Eigen::Vector2d>& profile, const Eigen::Vector2d& q) {
+  double best = INFINITY;
+  for (std::size_t k = 0; k < profile.size(); ++k) {
+    const Eigen::Vector2d a = profile[k], b = profile[(k + 1) % profile.size()];
+    const double t = std::clamp((q - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+    best = std::min(best, (q - (a + t * (b - a))).norm());
+  }
+  return best;
+}
+
 }  // namespace
 
 TEST(CylinderLines, AFacetedCylinderGivesOnlyItsRims) {
@@ -408,6 +438,59 @@ TEST(CylinderLines, AHexagonalPrismKeepsItsSideEdges) {
                                    test::densified(test::crease_polylines(test::mesh_creases(prism), -1), step), 1.5 * r.spacing);
   EXPECT_GE(s.recall, 0.9) << s.recall;
   EXPECT_GE(s.precision, 0.9) << s.precision;
+}
+
+TEST(ChamferLines, ALineAlongANarrowChamferStaysOnTheSurface) {
+  // A square bar whose four long edges are cut by 45-degree chamfers 3 spacings wide. Beyond the
+  // side windows' gap (1.5 spacings) the planes fitted on either side of a chamfer are the two
+  // faces, which meet at the corner the chamfer cut away, a spacing and a half outside the bar.
+  // Placement must not move the line out there, off the surface.
+  const double half = 10, leg = 0.26;  // the chamfer is leg x sqrt(2) wide
+  const double h = half - leg;
+  const std::vector<Eigen::Vector2d> profile{{half, -h}, {half, h}, {h, half}, {-h, half},
+                                             {-half, h}, {-half, -h}, {-h, -half}, {h, -half}};
+  const TriangleMesh bar = bar_mesh(profile, 20);
+  const Cloud cloud = sampled_mesh(bar, 60000, 13);
+  FeatureLineOptions unchecked;
+  unchecked.max_off_surface = 0;
+  const Extraction r = extract(cloud), off = extract(cloud, unchecked);
+  const double width = leg * std::sqrt(2.0) / r.spacing;
+  ASSERT_GT(width, 2.5);
+  ASSERT_LT(width, 3.5);
+  // Mean distance (spacings) from the surface of the line points along the chamfers, away from
+  // the caps; and the points counted.
+  const auto off_surface = [&](const Extraction& e, std::size_t* count) {
+    double sum = 0;
+    *count = 0;
+    for (const auto& line : test::polylines(e.lines, e.origin))
+      for (const Vec3d& p : line) {
+        if (std::abs(p.z()) > 15 || std::hypot(p.x(), p.y()) < half * std::sqrt(2.0) - 1) continue;  // along a chamfer
+        sum += distance_to_profile(profile, p.head<2>()) / e.spacing;
+        ++*count;
+      }
+    return *count ? sum / static_cast<double>(*count) : INFINITY;
+  };
+  std::size_t n = 0, n_off = 0;
+  const double d = off_surface(r, &n), d_off = off_surface(off, &n_off);
+  SCOPED_TRACE(::testing::Message() << "chamfer " << width << " spacings wide; lines " << d << " spacings off the surface ("
+                                    << n << " points), " << d_off << " without the test (" << n_off << ")");
+  ASSERT_GT(n, 100u);  // the chamfers have lines
+  EXPECT_LT(d, 0.5);
+  EXPECT_GT(d_off, 2 * d);
+  // And the chamfers' creases have their lines: each within 2 spacings of a line, away from the
+  // caps (one line along a chamfer's middle, 1.5 from either crease). Measured 0.85 of their
+  // length, 0.12 without the test.
+  std::vector<test::Crease> creases;
+  for (const test::Crease& c : test::mesh_creases(bar, 30))
+    if (std::abs(c.a.z() - c.b.z()) > 1) creases.push_back(c);
+  std::vector<std::vector<Vec3d>> middles;
+  for (const test::Crease& c : creases) middles.push_back({c.a + 0.25 * (c.b - c.a), c.a + 0.75 * (c.b - c.a)});
+  const double step = 0.25 * r.spacing;
+  const auto recall = [&](const Extraction& e) {
+    return test::ridge_recall_precision(test::densified(test::polylines(e.lines, e.origin), step),
+                                        test::densified(middles, step), 2 * r.spacing).recall;
+  };
+  EXPECT_GE(recall(r), 0.8) << recall(r) << " (without the test " << recall(off) << ")";
 }
 
 TEST(ThinShapes, LensNormalsPointOutOnBothFaces) {

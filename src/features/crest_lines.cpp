@@ -52,6 +52,8 @@ void validate(const CrestOptions& o, const char* function) {
   positive(o.slice, "slice");
   positive(o.suppress_radius, "suppress_radius");
   positive(o.max_link, "max_link");
+  if (!(o.max_off_surface >= 0) || !std::isfinite(o.max_off_surface))
+    throw Error(f + ": max_off_surface=" + format_number(o.max_off_surface) + " must be >= 0 (0: not tested)");
   if (!(o.max_angle_deg > 0 && o.max_angle_deg <= 90))
     throw Error(f + ": max_angle_deg=" + format_number(o.max_angle_deg) + " must be in (0, 90]");
 }
@@ -144,6 +146,25 @@ FeatureGraph link_crest_points(const FeatureInput& input, const std::vector<std:
   return out;
 }
 
+namespace {
+
+// How far the line through x along `dir` passes from the cloud: the least distance across it of
+// the points of `found` within `along` of x along it. A crease where two faces meet is a line of
+// the surface, so samples straddle it; where the faces' planes meet off the surface (beyond a
+// chamfer or a fillet narrower than the side windows' gap), every sample is farther.
+double off_surface(const FeatureInput& input, const std::vector<Neighbour>& found, const Vec3d& x, const Vec3d& dir,
+                   double along) {
+  double nearest = INFINITY;
+  for (const Neighbour& f : found) {
+    const Vec3d e = input.positions[f.index].cast<double>() - x;
+    const double a = e.dot(dir);
+    if (std::abs(a) <= along) nearest = std::min(nearest, (e - a * dir).squaredNorm());
+  }
+  return std::sqrt(nearest);
+}
+
+}  // namespace
+
 std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree, double spacing,
                                    const std::vector<float>& strength, const std::vector<std::uint32_t>& points,
                                    double sigma, const std::vector<std::uint32_t>& line_points, const CrestOptions& o,
@@ -219,6 +240,8 @@ std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree
         if (off_crease && round == 0 && x.allFinite()) (*off_crease)[k] = 1;
         break;
       }
+      if (o.max_off_surface > 0 && off_surface(input, found, x, na.cross(nb).normalized(), window.along) > o.max_off_surface)
+        break;  // the planes meet outside the solid or inside it: a chamfer's corner, not a crease
       q = x;
     }
     out[k] = q;

@@ -225,6 +225,7 @@ void validate(const FeatureLineOptions& o, const char* function) {
   check(o.junction_angle_deg >= 0 && o.junction_angle_deg < 90, "junction_angle_deg", o.junction_angle_deg, "must be in [0, 90)");
   check(o.points_per_control >= 1 && finite(o.points_per_control), "points_per_control", o.points_per_control, "must be >= 1");
   check(o.corner_turn_deg >= 0 && o.corner_turn_deg < 180, "corner_turn_deg", o.corner_turn_deg, "must be in [0, 180) (0: off)");
+  check(o.max_off_surface >= 0 && finite(o.max_off_surface), "max_off_surface", o.max_off_surface, "must be >= 0 (0: not tested)");
   check(o.corner_straight >= 0 && finite(o.corner_straight), "corner_straight", o.corner_straight, "must be >= 0 (0: not tested)");
   check(o.noise >= 0 && finite(o.noise), "noise", o.noise, "must be >= 0 (0: not denoised)");
   check(o.ring.inner_spacings >= 0 && o.ring.outer_spacings > o.ring.inner_spacings && o.ring.outer_spacings <= 50,
@@ -295,6 +296,7 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
   crest.suppress_radius = o.crest_radius_slices * rep.slice;
   crest.max_angle_deg = o.max_axis_angle_deg;
   crest.max_link = o.max_link_slices * rep.slice;
+  if (o.max_off_surface > 0) crest.max_off_surface = o.max_off_surface * spacing + 3 * o.noise;
   // Crest points of both types at once: a valley point beside a stronger ridge is the fit's
   // overshoot next to the crease (and the other way round), not a line of its own.
   std::vector<std::uint32_t> all_crests;

@@ -21,6 +21,8 @@ struct CrestOptions {
                                  // (method.md B.6: pi/3)
   double max_link = 0;           // the farthest a link may reach (> 0); r_p = s_p + d (eq. 5)
                                  // is used when shorter
+  double max_off_surface = 0;    // place_on_crease: the side planes' line is not taken where it
+                                 // passes farther than this from every sample (0: not tested)
 };
 
 // The points of `points` (potential feature points of one type, ascending indices) whose
@@ -45,7 +47,9 @@ FeatureGraph link_crest_points(const FeatureInput& input, const std::vector<std:
 // within suppress_radius and slice / 2 along, weighted by how far their |strength| exceeds sigma:
 // the middle of the band. Then, where planes fitted to the cloud points on either side (beyond
 // 1.5 spacings, within 2 x suppress_radius across and 2 slices along) meet at more than 10 degrees, onto their line of
-// intersection, twice; a move of more than 3 spacings is not made. Points not in `points`
+// intersection, twice; a move of more than 3 spacings is not made, nor one onto a line that
+// passes farther than max_off_surface from every cloud point within 2 slices along it (the planes
+// of the faces beside a narrow chamfer meet outside the solid: the line stays on the chamfer). Points not in `points`
 // (closing extensions) stay where they are. `tree` is over input.positions. With `turn_deg`,
 // also the angle in degrees between the two side planes at each placed point (how far the
 // surface turns across the line there; NaN where no plane fits on a side or the point was not

@@ -57,7 +57,10 @@ struct FeatureLineOptions {
   double close_min_sigma = 0.3;      // the steps must bend the line's way by this x sigma (0: off),
   double close_max_weak_slices = 4;  // but for gaps of at most this x d: a short break in a crease
                                      // is bridged, a run out over a face is not
-  bool place_on_crease = true;       // local: move lines across onto the crease between samples
+  bool place_on_crease = true;       // local: move lines across onto the crease between samples,
+  double max_off_surface = 1.25;     // but not onto a line that passes farther than this x spacing
+                                     // (plus 3 x noise) from every sample: the corner of a chamfer
+                                     // or fillet too narrow for the side planes (0: not tested)
   bool trim_off_crease = true;       // local, with placement: free ends that run off the crease
                                      // onto a face are cut back to it, before closing and after
                                      // placement (features/end_trim.h)
