@@ -156,6 +156,48 @@ TEST(GearLines, ToothEdgesAndRootsFoundAsRidgesAndValleys) {
   }
 }
 
+TEST(GearLines, EachCreaseIsDrawnOnce) {
+  // Two parallel crest chains along one crease, both placed onto it, drew it twice. A line within
+  // a spacing of a longer line of its type along 90% of its length is such a copy and goes.
+  const TriangleMesh gear = gear_mesh();
+  const Cloud cloud = sampled_mesh(gear, 60000, 7);
+  FeatureLineOptions kept_all;
+  kept_all.duplicate_spacings = 0;
+  const Extraction once = extract(cloud), twice = extract(cloud, kept_all);
+  const double step = 0.25 * once.spacing;
+  // Lines that are copies, by brute force: the share of a line's samples within a spacing of the
+  // longer lines of its type.
+  const auto copies = [&](const Extraction& e) {
+    std::size_t n = 0;
+    for (int type : {static_cast<int>(FeatureType::ridge), static_cast<int>(FeatureType::valley)}) {
+      const auto lines = test::densified(test::polylines(e.lines, e.origin, type), step);
+      for (std::size_t i = 0; i < lines.size(); ++i) {
+        std::vector<std::vector<Vec3d>> longer;
+        for (std::size_t j = 0; j < lines.size(); ++j)
+          if (j != i && lines[j].size() > lines[i].size()) longer.push_back(lines[j]);
+        if (!longer.empty() && test::ridge_recall_precision({lines[i]}, longer, once.spacing).precision >= 0.95) ++n;
+      }
+    }
+    return n;
+  };
+  const auto recall = [&](const Extraction& e) {
+    return test::ridge_recall_precision(test::densified(test::polylines(e.lines, e.origin), step),
+                                        test::densified(test::crease_polylines(test::mesh_creases(gear)), step),
+                                        1.5 * once.spacing).recall;
+  };
+  const std::size_t before = copies(twice), after = copies(once);
+  SCOPED_TRACE(::testing::Message() << twice.lines.lines.size() << " lines, " << before << " copies; with the rule "
+                                    << once.lines.lines.size() << " lines, " << after << " copies; recall "
+                                    << recall(twice) << " -> " << recall(once));
+  // Measured (seed 7): 164 lines with 31 copies; with the rule 130 lines, none a copy, and the
+  // creases' recall within 1.5 spacings 0.865 both.
+  ASSERT_GT(before, 5u);  // the copies are there to be removed
+  EXPECT_EQ(after, 0u);
+  EXPECT_EQ(once.lines.report.duplicate_lines, twice.lines.lines.size() - once.lines.lines.size());
+  EXPECT_EQ(twice.lines.report.duplicate_lines, 0u);
+  EXPECT_GE(recall(once), recall(twice) - 0.01);
+}
+
 TEST(GearLines, FoundThroughNoiseUpToTwiceTheSpacing) {
   // A dense scan of a noisy scanner: every point off the surface by a normal random offset of
   // one or two spacings along each axis. Over the 30 neighbours of the estimates that is a

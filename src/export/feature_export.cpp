@@ -90,6 +90,7 @@ std::string feature_lines_json(const Cloud& cloud, const FeatureLines& lines, co
                     {"facet_stripes", r.facet_stripes},
                     {"land_splits", r.land_splits},
                     {"trimmed_points", r.trimmed_points},
+                    {"duplicate_lines", r.duplicate_lines},
                     {"corners", r.corners},
                     {"open_ends", r.open_ends}};
   if (r.automatic_sigma)

@@ -15,6 +15,7 @@
 #include <map>
 #include <string>
 
+#include "duplicate_lines.h"
 #include "end_trim.h"
 #include "line_smoothing.h"
 
@@ -226,6 +227,7 @@ void validate(const FeatureLineOptions& o, const char* function) {
   check(o.points_per_control >= 1 && finite(o.points_per_control), "points_per_control", o.points_per_control, "must be >= 1");
   check(o.corner_turn_deg >= 0 && o.corner_turn_deg < 180, "corner_turn_deg", o.corner_turn_deg, "must be in [0, 180) (0: off)");
   check(o.max_off_surface >= 0 && finite(o.max_off_surface), "max_off_surface", o.max_off_surface, "must be >= 0 (0: not tested)");
+  check(o.duplicate_spacings >= 0 && finite(o.duplicate_spacings), "duplicate_spacings", o.duplicate_spacings, "must be >= 0 (0: kept)");
   check(o.corner_straight >= 0 && finite(o.corner_straight), "corner_straight", o.corner_straight, "must be >= 0 (0: not tested)");
   check(o.noise >= 0 && finite(o.noise), "noise", o.noise, "must be >= 0 (0: not denoised)");
   check(o.ring.inner_spacings >= 0 && o.ring.outer_spacings > o.ring.inner_spacings && o.ring.outer_spacings <= 50,
@@ -506,6 +508,26 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
         moved = true;
       }
       if (moved) line_corners[i - first] = smooth(line, pts, o.points_per_control, corners);
+    }
+    // The same crease drawn twice (two crest chains placed onto it): the shorter copy goes.
+    if (local && o.duplicate_spacings > 0 && out.lines.size() > first + 1) {
+      std::vector<std::vector<Vec3d>> drawn;
+      for (std::size_t i = first; i < out.lines.size(); ++i) drawn.push_back(out.lines[i].polyline);
+      const std::vector<bool> twice = features_detail::duplicate_lines(drawn, o.duplicate_spacings * spacing, 0.9);
+      std::size_t kept = first;
+      for (std::size_t i = first; i < out.lines.size(); ++i) {
+        if (twice[i - first]) {
+          ++rep.duplicate_lines;
+          continue;
+        }
+        if (kept != i) {
+          out.lines[kept] = std::move(out.lines[i]);
+          line_corners[kept - first] = line_corners[i - first];
+        }
+        ++kept;
+      }
+      out.lines.resize(kept);
+      line_corners.resize(kept - first);
     }
     for (std::size_t n : line_corners) rep.corners += n;
     rep.seconds_smoothing += seconds_since(t0);

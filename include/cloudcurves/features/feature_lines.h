@@ -82,6 +82,9 @@ struct FeatureLineOptions {
                                      // 2 d before and after a point, and the runs either side are
   double corner_straight = 0.1;      // straight (RMS off their lines at most this x 2 d), the
                                      // B-spline keeps a corner (features/line_smoothing.h); 0: off
+  double duplicate_spacings = 1;     // local: a line within this x spacing of a longer line of its
+                                     // type along 90% of its length is the same crease drawn twice
+                                     // and goes (features/duplicate_lines.h; 0: kept)
   double noise = 0;                  // the scan's noise where its points were denoised (RMS, cloud
                                      // units; FeaturePipeline sets it): a corner must stand 3 x
                                      // this off the line's chord to be kept
@@ -112,6 +115,7 @@ struct FeatureLineReport {
   std::size_t land_splits = 0;         // lines replaced by the two creases beside them (land_split.h)
   std::size_t trimmed_points = 0;      // line points taken off free ends beside their crease (end_trim.h)
   std::size_t corners = 0;             // corners kept in the lines' B-splines (line_smoothing.h)
+  std::size_t duplicate_lines = 0;     // lines left out as copies of a longer one (duplicate_lines.h)
   std::size_t junctions = 0, continued_junctions = 0;
   double seconds_growing = 0, seconds_cleaning = 0, seconds_modification = 0, seconds_smoothing = 0;
 };
