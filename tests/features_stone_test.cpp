@@ -199,8 +199,11 @@ TEST(BoxLines, LinesStayOnTheEdgesUpToTheCorners) {
   SCOPED_TRACE(::testing::Message() << "mean distance to the edges: " << d_kept << " spacings (" << off_kept
                                     << " samples beyond half a spacing); without trimming and corners " << d_smooth
                                     << " (" << off_smooth << ")");
-  // Measured: 0.16 spacings (2150 samples of 0.1 spacing beyond half a spacing); before, 0.37 (5400).
-  EXPECT_LT(d_kept, 0.2);
+  // Measured: 0.19 spacings (2580 samples of 0.1 spacing beyond half a spacing); without trimming
+  // and corners 0.41 (5780). 0.16 before the placement's surface test, which leaves a few edge
+  // points at the band's middle where no sample lies near the faces' line (crest_lines.h), and
+  // before copies of lines went (they lay on the edges). The placement target: a quarter spacing.
+  EXPECT_LT(d_kept, 0.25);
   EXPECT_GT(kept.lines.report.trimmed_points, 0u);
   EXPECT_GT(kept.lines.report.corners, 0u);
   EXPECT_EQ(smooth.lines.report.trimmed_points, 0u);
