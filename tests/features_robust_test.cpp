@@ -21,6 +21,25 @@ using namespace cloudcurves;
 
 namespace {
 
+// A bar along z whose cross-section is `profile` (star-shaped about the axis, anticlockwise),
+// z in [-half_height, half_height], caps fanned from the axis.
+TriangleMesh bar_mesh(const std::vector<Eigen::Vector2d>& profile, double half_height) {
+  TriangleMesh m;
+  const auto n = static_cast<std::uint32_t>(profile.size());
+  for (double z : {-half_height, half_height})
+    for (const auto& p : profile) m.vertices.emplace_back(p.x(), p.y(), z);
+  m.vertices.emplace_back(0, 0, -half_height);
+  m.vertices.emplace_back(0, 0, half_height);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    const std::uint32_t k1 = (k + 1) % n;
+    m.triangles.push_back({k, k1, n + k1});
+    m.triangles.push_back({k, n + k1, n + k});
+    m.triangles.push_back({2 * n + 1, n + k, n + k1});
+    m.triangles.push_back({2 * n, k1, k});
+  }
+  return m;
+}
+
 // A spur gear: `teeth` trapezoid teeth on a root circle (each root arc in 4 facets, so the root
 // reads as a cylinder), extruded over z in [-half_height, half_height], caps fanned from the axis.
 // `tip` is the tip land's share of the period (centred at 0.75 of it).
@@ -38,21 +57,7 @@ TriangleMesh gear_mesh(int teeth = 16, double root = 20, double tooth = 3, doubl
     for (double a : {tip0, 0.5 * (tip0 + tip1), tip1}) profile.emplace_back((root + tooth) * std::cos(a), (root + tooth) * std::sin(a));
     profile.emplace_back(root * std::cos(a0 + period - 1e-9), root * std::sin(a0 + period - 1e-9));
   }
-  TriangleMesh m;
-  const auto n = static_cast<std::uint32_t>(profile.size());
-  for (double z : {-half_height, half_height})
-    for (const auto& p : profile) m.vertices.emplace_back(p.x(), p.y(), z);
-  const std::uint32_t bottom_centre = 2 * n, top_centre = 2 * n + 1;
-  m.vertices.emplace_back(0, 0, -half_height);
-  m.vertices.emplace_back(0, 0, half_height);
-  for (std::uint32_t k = 0; k < n; ++k) {
-    const std::uint32_t k1 = (k + 1) % n;
-    m.triangles.push_back({k, k1, n + k1});
-    m.triangles.push_back({k, n + k1, n + k});
-    m.triangles.push_back({top_centre, n + k, n + k1});
-    m.triangles.push_back({bottom_centre, k1, k});
-  }
-  return m;
+  return bar_mesh(profile, half_height);
 }
 
 // A biconvex lens: two spherical caps of radius `sphere`, `half_thickness` high each, meeting in
@@ -344,7 +349,6 @@ TEST(GearLines, LandSplitOptionsOutOfRangeAreRefusedByName) {
 TEST(CylinderLines, ARoundedEdgeIsNotSplitAsALand) {
   // A fillet reads as a band of curvature like a narrow land, but it turns evenly: no flat
   // between two kinks fits it better than one kink.
-  TriangleMesh m;
   // A bar along z whose cross-section is a square with one corner rounded (radius 1.2, about 10
   // spacings round, as wide as a narrow land; 24 facets of 3.75 degrees: no facet edge is a crease).
   std::vector<Eigen::Vector2d> profile{{-10, -10}, {10, -10}};
@@ -353,18 +357,7 @@ TEST(CylinderLines, ARoundedEdgeIsNotSplitAsALand) {
     profile.emplace_back(8.8 + 1.2 * std::cos(a), 8.8 + 1.2 * std::sin(a));
   }
   profile.emplace_back(-10, 10);
-  const auto n = static_cast<std::uint32_t>(profile.size());
-  for (double z : {-20.0, 20.0})
-    for (const auto& p : profile) m.vertices.emplace_back(p.x(), p.y(), z);
-  m.vertices.emplace_back(0, 0, -20);
-  m.vertices.emplace_back(0, 0, 20);
-  for (std::uint32_t k = 0; k < n; ++k) {
-    const std::uint32_t k1 = (k + 1) % n;
-    m.triangles.push_back({k, k1, n + k1});
-    m.triangles.push_back({k, n + k1, n + k});
-    m.triangles.push_back({2 * n + 1, n + k, n + k1});
-    m.triangles.push_back({2 * n, k1, k});
-  }
+  const TriangleMesh m = bar_mesh(profile, 20);
   const Extraction r = extract(sampled_mesh(m, 60000, 5));
   // The fillet has lines of its own (the curvature steps where it meets the flat sides read as
   // creases to the 30 neighbours), but none is split as a land.
@@ -393,40 +386,9 @@ namespace {
 // A regular prism of `sides` flat sides round the z axis (radius `radius` to the corners),
 // z in [-half_height, half_height], caps fanned from the axis.
 TriangleMesh prism_mesh(int sides, double radius = 20, double half_height = 15) {
-  TriangleMesh m;
-  const auto n = static_cast<std::uint32_t>(sides);
-  for (double z : {-half_height, half_height})
-    for (int k = 0; k < sides; ++k)
-      m.vertices.emplace_back(radius * std::cos(2 * M_PI * k / sides), radius * std::sin(2 * M_PI * k / sides), z);
-  m.vertices.emplace_back(0, 0, -half_height);
-  m.vertices.emplace_back(0, 0, half_height);
-  for (std::uint32_t k = 0; k < n; ++k) {
-    const std::uint32_t k1 = (k + 1) % n;
-    m.triangles.push_back({k, k1, n + k1});
-    m.triangles.push_back({k, n + k1, n + k});
-    m.triangles.push_back({2 * n + 1, n + k, n + k1});
-    m.triangles.push_back({2 * n, k1, k});
-  }
-  return m;
-}
-
-// A bar along z whose cross-section is `profile` (star-shaped about the axis, anticlockwise),
-// z in [-half_height, half_height], caps fanned from the axis.
-TriangleMesh bar_mesh(const std::vector<Eigen::Vector2d>& profile, double half_height) {
-  TriangleMesh m;
-  const auto n = static_cast<std::uint32_t>(profile.size());
-  for (double z : {-half_height, half_height})
-    for (const auto& p : profile) m.vertices.emplace_back(p.x(), p.y(), z);
-  m.vertices.emplace_back(0, 0, -half_height);
-  m.vertices.emplace_back(0, 0, half_height);
-  for (std::uint32_t k = 0; k < n; ++k) {
-    const std::uint32_t k1 = (k + 1) % n;
-    m.triangles.push_back({k, k1, n + k1});
-    m.triangles.push_back({k, n + k1, n + k});
-    m.triangles.push_back({2 * n + 1, n + k, n + k1});
-    m.triangles.push_back({2 * n, k1, k});
-  }
-  return m;
+  std::vector<Eigen::Vector2d> profile;
+  for (int k = 0; k < sides; ++k) profile.emplace_back(radius * std::cos(2 * M_PI * k / sides), radius * std::sin(2 * M_PI * k / sides));
+  return bar_mesh(profile, half_height);
 }
 
 // Distance from (x, y) to the closed polygon `profile`.

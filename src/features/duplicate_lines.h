@@ -12,7 +12,7 @@ namespace cloudcurves::features_detail {
 
 // For each polyline, whether it is a duplicate: at least `min_fraction` of its length within
 // `radius` of the polylines kept before it, taken longest first (ties: the lower index first),
-// so of two copies the longer stays. Deterministic; O(total length / radius) expected.
+// so of two copies the longer stays. Deterministic.
 std::vector<bool> duplicate_lines(const std::vector<std::vector<Vec3d>>& polylines, double radius,
                                   double min_fraction);
 

@@ -1,7 +1,6 @@
 #include "end_trim.h"
 
 #include <algorithm>
-#include <unordered_map>
 #include <unordered_set>
 
 namespace cloudcurves::features_detail {
@@ -10,31 +9,22 @@ std::size_t trim_off_crease_ends(FeatureGraph& graph, const FeatureInput& input,
                                  const std::vector<float>& strength, const std::vector<std::uint32_t>& points,
                                  double sigma, const CrestOptions& crest, std::size_t max_points) {
   if (graph.edges.empty()) return 0;
-  std::unordered_map<std::uint32_t, std::vector<std::uint32_t>> adj;
-  for (const auto& e : graph.edges) {
-    adj[e[0]].push_back(e[1]);
-    adj[e[1]].push_back(e[0]);
-  }
-  // Each free end's run inward, in ascending order of the end (the result does not depend on
-  // the order: every run is tested on the graph as it was).
-  std::vector<std::uint32_t> ends;
-  for (const auto& [v, next] : adj)
-    if (next.size() == 1) ends.push_back(v);
-  std::sort(ends.begin(), ends.end());
+  // Each free end's run inward along its branch, stopping short of the branch's other end (a
+  // junction, or the other free end, whose own run starts there). The result does not depend on
+  // the order: every run is tested on the graph as it was.
   std::vector<std::uint32_t> asked;
   std::vector<std::size_t> run_start{0};
-  for (std::uint32_t end : ends) {
-    asked.push_back(end);
-    std::uint32_t prev = end, cur = adj[end][0];
-    while (asked.size() - run_start.back() < max_points) {
-      const auto& next = adj[cur];
-      if (next.size() != 2) break;  // a junction, or the other free end: the run stops short of it
-      asked.push_back(cur);
-      const std::uint32_t step = next[0] == prev ? next[1] : next[0];
-      prev = cur;
-      cur = step;
+  for (const GraphBranch& b : branches(graph)) {
+    if (b.closed) continue;
+    const std::size_t n = std::min(max_points, b.points.size() - 1);
+    if (b.end_degree[0] == 1) {
+      asked.insert(asked.end(), b.points.begin(), b.points.begin() + static_cast<std::ptrdiff_t>(n));
+      run_start.push_back(asked.size());
     }
-    run_start.push_back(asked.size());
+    if (b.end_degree[1] == 1) {
+      asked.insert(asked.end(), b.points.rbegin(), b.points.rbegin() + static_cast<std::ptrdiff_t>(n));
+      run_start.push_back(asked.size());
+    }
   }
   std::vector<std::uint8_t> off;
   place_on_crease(input, tree, spacing, strength, points, sigma, asked, crest, nullptr, &off);
