@@ -4,11 +4,13 @@
 #include <cloudcurves/io/polyline_io.h>
 #include <gtest/gtest.h>
 
+#include "support/analytic.h"
 #include "support/cli_run.h"
 #include <sys/wait.h>
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -384,6 +386,71 @@ TEST_F(Cli, FeaturesRefusesBadInputAndLeavesNothing) {
   r = run_cli("features " + path("stone.ply") + " -o " + path("file"));
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.out.find("not a folder"), std::string::npos) << r.out;
+}
+
+namespace {
+
+// Mean distance of a features run's line points to the nearest edge of the box |x| <= h.x, ...
+// (the exact creases), over the points within `cap` of an edge.
+double mean_distance_to_box_edges(const nlohmann::json& lines, const cloudcurves::Vec3d& h, double cap) {
+  double sum = 0;
+  std::size_t n = 0;
+  for (const auto& line : lines["lines"])
+    for (const auto& q : line["points"]) {
+      const cloudcurves::Vec3d p(q[0].get<double>(), q[1].get<double>(), q[2].get<double>());
+      double best = INFINITY;
+      for (int along = 0; along < 3; ++along) {  // edges parallel to this axis
+        const int a = (along + 1) % 3, b = (along + 2) % 3;
+        for (double sa : {-1.0, 1.0})
+          for (double sb : {-1.0, 1.0}) {
+            const double da = p[a] - sa * h[a], db = p[b] - sb * h[b];
+            const double beyond = std::max(0.0, std::abs(p[along]) - h[along]);
+            best = std::min(best, std::sqrt(da * da + db * db + beyond * beyond));
+          }
+      }
+      if (best <= cap) {
+        sum += best;
+        ++n;
+      }
+    }
+  return n ? sum / static_cast<double>(n) : INFINITY;
+}
+
+}  // namespace
+
+TEST_F(Cli, FeaturesStagesBeyondThePaperCanEachBeSwitchedOff) {
+  cloudcurves::sample::SampleOptions o;
+  o.points = 40000;
+  o.seed = 3;
+  const cloudcurves::Vec3d size(40, 30, 20);
+  cloudcurves::write_cloud(path("box.ply"), cloudcurves::sample::sample_box(size, o));
+  CliRun r = run_cli("-q features " + path("box.ply") + " -o " + path("all") + " --no-svg");
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = run_cli("-q features " + path("box.ply") + " -o " + path("none") +
+              " --no-svg --no-place --no-trim --no-split-lands --keep-copies");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto read = [&](const char* dir) { return nlohmann::json::parse(std::ifstream(fs::path(path(dir)) / "lines.json")); };
+  const nlohmann::json all = read("all"), none = read("none");
+  for (const char* key : {"place_on_crease", "trim_off_crease", "split_lands"}) {
+    EXPECT_TRUE(all["parameters"][key].get<bool>()) << key;
+    EXPECT_FALSE(none["parameters"][key].get<bool>()) << key;
+  }
+  EXPECT_GT(all["parameters"]["duplicate_spacings"].get<double>(), 0);
+  EXPECT_EQ(none["parameters"]["duplicate_spacings"].get<double>(), 0);
+  EXPECT_EQ(none["report"]["duplicate_lines"].get<int>(), 0);
+  // Placed, the lines lie on the edges between the samples; through the samples they lie inside
+  // the faces (measured: 0.14 and 0.86 spacings).
+  const double spacing = all["report"]["spacing"].get<double>();
+  const double placed = mean_distance_to_box_edges(all, size / 2, 2 * spacing);
+  const double through = mean_distance_to_box_edges(none, size / 2, 2 * spacing);
+  EXPECT_LT(placed, 0.25 * spacing) << through / spacing;
+  EXPECT_GT(through, 3 * placed) << placed / spacing << " " << through / spacing;
+  // The paper's slabs have none of these stages: the parameters say so whatever the flags.
+  r = run_cli("-q features " + path("box.ply") + " -o " + path("xy") + " --no-svg --axes xy");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json xy = read("xy");
+  EXPECT_FALSE(xy["parameters"]["place_on_crease"].get<bool>());
+  EXPECT_FALSE(xy["parameters"]["split_lands"].get<bool>());
 }
 
 TEST_F(Cli, FeaturesOnAPlaneGiveEmptyValidFiles) {

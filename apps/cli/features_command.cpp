@@ -31,6 +31,7 @@ struct FeaturesCommandOptions {
   FeatureLineOptions lines;
   std::string junctions = to_string(FeatureLineOptions{}.junctions);
   bool no_close = false;
+  bool no_place = false, no_trim = false, no_split_lands = false, keep_copies = false;
   bool keep_outliers = false;
   bool no_denoise = false;
   double noise = 0;  // 0: measured
@@ -85,6 +86,10 @@ int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
   FeatureLineOptions lines = o.lines;
   lines.junctions = parse_name<JunctionRule>(o.junctions);
   lines.close_open_ends = !o.no_close;
+  lines.place_on_crease = !o.no_place;
+  lines.trim_off_crease = !o.no_trim;
+  lines.split_lands = !o.no_split_lands;
+  if (o.keep_copies) lines.duplicate_spacings = 0;
   lines.prominence = o.strength == "prominence";
   lines.ring.inner_spacings = o.ring.at(0);
   lines.ring.outer_spacings = o.ring.at(1);
@@ -230,6 +235,16 @@ Command add_features_command(CLI::App& app, const GlobalOptions& global) {
                   "The paper's rule instead (method.md B.7.2): sharp when K(l) is above this (1/unit); 0: by the turn")
       ->check(non_negative_number());
   sub->add_flag("--no-close", o->no_close, "Leave open line ends open (skip method.md B.7.1)");
+  // The local mode's stages beyond the paper, each one off (docs/features.md), to see what each
+  // does or to compare with the paper's lines through the samples.
+  sub->add_flag("--no-place", o->no_place,
+                "--axes local: draw the lines through the crest samples instead of moving them onto the crease "
+                "between the samples (also leaves the ends that run off the crease)");
+  sub->add_flag("--no-trim", o->no_trim, "--axes local: keep the free ends that run off the crease");
+  sub->add_flag("--no-split-lands", o->no_split_lands,
+                "--axes local: keep one line on a narrow flat between two creases instead of the two creases' lines");
+  sub->add_flag("--keep-copies", o->keep_copies,
+                "--axes local: keep a line that runs within a spacing of a longer line of its type (a crease drawn twice)");
   sub->add_option("--junctions", o->junctions,
                   "continue: lines that continue each other through a junction stay one smooth line (the scar "
                   "removed last); split: every junction ends every branch (method.md B.8 as written)")

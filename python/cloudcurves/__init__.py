@@ -141,7 +141,8 @@ def features(cloud, *, progress=None, **options):
     """Ridge and valley lines (method.md B.1-B.8), as ``cloudcurves features`` extracts them.
 
     Keywords are the CLI's flags with underscores: sigma, bend, strength, ring=(inner, outer), axes,
-    keep_outliers, no_denoise, noise, slice, min_line, min_branch, sharp, sharp_turn, no_close, junctions, the
+    keep_outliers, no_denoise, noise, slice, min_line, min_branch, sharp, sharp_turn, no_close, junctions,
+    no_place, no_trim, no_split_lands, keep_copies (the local mode's stages beyond the paper), the
     estimation flags of curvature() (smooth_sigma for the Gaussian width) and the drawing flags
     style, views, no_align, unit, scale (the defaults of illustration() for these lines). Returns
     FeatureLines: a sequence of FeatureLine (.type 'ridge' | 'valley', .sharp, .points (K, 3)

@@ -93,6 +93,7 @@ PyFeatureLines features(const CloudHandle& held, const py::kwargs& kwargs) {
   std::string strength = "prominence", junctions = to_string(FeatureLineOptions{}.junctions);
   std::vector<double> ring = {6, 12};
   bool no_close = false, keep_outliers = false, no_denoise = false;
+  bool no_place = false, no_trim = false, no_split_lands = false, keep_copies = false;
   double noise = 0;
   o.take("sigma", lines.sigma);
   o.take("bend", lines.automatic.bend);
@@ -108,6 +109,10 @@ PyFeatureLines features(const CloudHandle& held, const py::kwargs& kwargs) {
   o.take("sharp", lines.sharp);
   o.take("sharp_turn", lines.sharp_turn_deg);
   o.take("no_close", no_close);
+  o.take("no_place", no_place);
+  o.take("no_trim", no_trim);
+  o.take("no_split_lands", no_split_lands);
+  o.take("keep_copies", keep_copies);
   o.take("junctions", junctions);
   DrawingFlags drawing;
   drawing.take(o);
@@ -136,6 +141,10 @@ PyFeatureLines features(const CloudHandle& held, const py::kwargs& kwargs) {
                 " spacings (the time grows with the ring's area)");
   lines.junctions = parse_option<JunctionRule>("features", "junctions", junctions);
   lines.close_open_ends = !no_close;
+  lines.place_on_crease = !no_place;
+  lines.trim_off_crease = !no_trim;
+  lines.split_lands = !no_split_lands;
+  if (keep_copies) lines.duplicate_spacings = 0;
   lines.prominence = strength == "prominence";
   lines.ring.inner_spacings = ring[0];
   lines.ring.outer_spacings = ring[1];

@@ -49,7 +49,11 @@ nlohmann::json parameters_json(const FeatureParameters& p) {
           {"sharp_rule", p.sharp_by_turn ? "turn" : "curvature"},
           {"sharp_turn_deg", p.sharp_turn_deg},
           {"close_open_ends", p.close_open_ends},
-          {"junctions", to_string(p.junctions)}};
+          {"junctions", to_string(p.junctions)},
+          {"place_on_crease", p.place_on_crease},
+          {"trim_off_crease", p.trim_off_crease},
+          {"split_lands", p.split_lands},
+          {"duplicate_spacings", p.duplicate_spacings}};
 }
 
 const char* layer_of(const FeatureLine& line) {

@@ -265,6 +265,11 @@ FeatureParameters FeaturePipeline::parameters(const CurvatureOptions& estimate, 
   p.sharp_by_turn = !(lines.sharp > 0);
   p.close_open_ends = lines.close_open_ends;
   p.junctions = lines.junctions;
+  const bool local = lines.axes == "local";
+  p.place_on_crease = local && lines.place_on_crease;
+  p.trim_off_crease = p.place_on_crease && lines.trim_off_crease;
+  p.split_lands = local && lines.split_lands;
+  p.duplicate_spacings = local ? lines.duplicate_spacings : 0;
   return p;
 }
 

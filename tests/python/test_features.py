@@ -88,6 +88,22 @@ def test_cli_options_as_keywords(tmp_path, cli, box_cloud):
     assert cc.illustration(cloud, lines) == (tmp_path / "out" / "illustration.svg").read_text()
 
 
+
+def test_the_local_stages_switched_off_as_keywords(tmp_path, cli, box_cloud):
+    path = tmp_path / "box.ply"
+    cc.write_cloud(path, box_cloud)
+    cloud = cc.read_cloud(path)
+    run_cli(cli, "features", path, "-o", tmp_path / "out", "--no-place", "--no-trim", "--no-split-lands",
+            "--keep-copies")
+    lines = cc.features(cloud, no_place=True, no_trim=True, no_split_lands=True, keep_copies=True)
+    assert lines.to_json() == (tmp_path / "out" / "lines.json").read_text()
+    p = lines.parameters
+    assert not p["place_on_crease"] and not p["trim_off_crease"] and not p["split_lands"]
+    assert p["duplicate_spacings"] == 0 and lines.report["duplicate_lines"] == 0
+    placed = cc.features(cloud).parameters
+    assert placed["place_on_crease"] and placed["trim_off_crease"] and placed["split_lands"]
+    assert placed["duplicate_spacings"] > 0
+
 def test_illustration_of_lines_from_elsewhere(box_cloud, box_lines):
     svg = cc.illustration(box_cloud, [l.points for l in box_lines])
     assert svg.startswith("<?xml") or svg.startswith("<svg")

@@ -56,6 +56,11 @@ struct FeatureParameters {
   bool sharp_by_turn = true;   // false: the paper's K(l) rule (FeatureLineOptions::sharp > 0)
   bool close_open_ends = true;
   JunctionRule junctions = JunctionRule::continue_;
+  // The local mode's stages beyond the paper (features.md, stages 3, 5, 5b and 6), as run.
+  bool place_on_crease = true;
+  bool trim_off_crease = true;
+  bool split_lands = true;
+  double duplicate_spacings = 0;  // 0: copies kept
 };
 
 class FeaturePipeline {
