@@ -398,16 +398,7 @@ double mean_distance_to_box_edges(const nlohmann::json& lines, const cloudcurves
   for (const auto& line : lines["lines"])
     for (const auto& q : line["points"]) {
       const cloudcurves::Vec3d p(q[0].get<double>(), q[1].get<double>(), q[2].get<double>());
-      double best = INFINITY;
-      for (int along = 0; along < 3; ++along) {  // edges parallel to this axis
-        const int a = (along + 1) % 3, b = (along + 2) % 3;
-        for (double sa : {-1.0, 1.0})
-          for (double sb : {-1.0, 1.0}) {
-            const double da = p[a] - sa * h[a], db = p[b] - sb * h[b];
-            const double beyond = std::max(0.0, std::abs(p[along]) - h[along]);
-            best = std::min(best, std::sqrt(da * da + db * db + beyond * beyond));
-          }
-      }
+      const double best = cloudcurves::sample::box_edge_distance(p, h);
       if (best <= cap) {
         sum += best;
         ++n;

@@ -42,17 +42,6 @@ double box_distance(const Vec3d& p, const Vec3d& h) {
   return outside > 0 ? outside : -q.maxCoeff();
 }
 
-// Distance from p to the nearest edge of that box.
-double box_edge_distance(const Vec3d& p, const Vec3d& h) {
-  const Vec3d q = p.cwiseAbs() - h;
-  double best = INFINITY;
-  for (int axis = 0; axis < 3; ++axis) {  // the edges along `axis`
-    const int a = (axis + 1) % 3, b = (axis + 2) % 3;
-    best = std::min(best, Vec3d(q[a], q[b], std::max(0.0, q[axis])).norm());
-  }
-  return best;
-}
-
 }  // namespace
 
 TEST(NoiseSigma, MeasuresNoiseFromAThirdOfTheSpacingToTwice) {
@@ -122,7 +111,7 @@ TEST(DenoiseOnPlanes, TakesNoiseOffABoxAndKeepsItsEdgesSharp) {
   std::size_t faces = 0, edges = 0;
   for (std::size_t i = 0; i < moved.size(); ++i) {
     const Vec3d p = noisy.origin + noisy.points[i].cast<double>(), q = noisy.origin + moved[i].cast<double>();
-    const double edge = box_edge_distance(p, half);
+    const double edge = sample::box_edge_distance(p, half);
     const double after = box_distance(q, half);
     if (edge > 4 * sigma) {
       face_before += box_distance(p, half) * box_distance(p, half);

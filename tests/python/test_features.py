@@ -88,7 +88,6 @@ def test_cli_options_as_keywords(tmp_path, cli, box_cloud):
     assert cc.illustration(cloud, lines) == (tmp_path / "out" / "illustration.svg").read_text()
 
 
-
 def test_the_local_stages_switched_off_as_keywords(tmp_path, cli, box_cloud):
     path = tmp_path / "box.ply"
     cc.write_cloud(path, box_cloud)
@@ -103,6 +102,7 @@ def test_the_local_stages_switched_off_as_keywords(tmp_path, cli, box_cloud):
     placed = cc.features(cloud).parameters
     assert placed["place_on_crease"] and placed["trim_off_crease"] and placed["split_lands"]
     assert placed["duplicate_spacings"] > 0
+
 
 def test_illustration_of_lines_from_elsewhere(box_cloud, box_lines):
     svg = cc.illustration(box_cloud, [l.points for l in box_lines])

@@ -3,6 +3,7 @@
 #include <cloudcurves/core/error.h>
 #include <cloudcurves/sample/surface_sampler.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -130,6 +131,16 @@ Cloud sample_box(const Vec3d& size, const SampleOptions& options) {
         return s;
       },
       "face");
+}
+
+double box_edge_distance(const Vec3d& p, const Vec3d& half) {
+  const Vec3d q = p.cwiseAbs() - half;
+  double best = INFINITY;
+  for (int axis = 0; axis < 3; ++axis) {  // the four edges along `axis`: the nearest is on p's side
+    const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+    best = std::min(best, Vec3d(q[a], q[b], std::max(0.0, q[axis])).norm());
+  }
+  return best;
 }
 
 }  // namespace cloudcurves::sample

@@ -32,5 +32,8 @@ Cloud sample_saddle(double half_size, const SampleOptions& options = {});
 // faces meeting at 12 sharp edges (dihedral 90 degrees). Field "face" holds 0..5 for the faces
 // -x, +x, -y, +y, -z, +z; normals are the face normals.
 Cloud sample_box(const Vec3d& size, const SampleOptions& options = {});
+// Exact distance from p to the nearest of the 12 edges of the box |x| <= half.x, |y| <= half.y,
+// |z| <= half.z (its creases), inside or outside it.
+double box_edge_distance(const Vec3d& p, const Vec3d& half);
 
 }  // namespace cloudcurves::sample
