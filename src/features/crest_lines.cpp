@@ -218,8 +218,6 @@ std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree
       window.gap = gap;
       window.width = 2 * o.suppress_radius;
       window.along = 2 * o.slice;
-      window.seed_width = 0.5 * (window.width - gap);
-      window.inlier = 0.5 * spacing + o.noise;
       LocalPlane a, b;
       if (!features_detail::side_plane(input, found, window, 1, a) || !features_detail::side_plane(input, found, window, -1, b))
         break;

@@ -299,7 +299,6 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
   crest.max_angle_deg = o.max_axis_angle_deg;
   crest.max_link = o.max_link_slices * rep.slice;
   if (o.max_off_surface > 0) crest.max_off_surface = o.max_off_surface * spacing + 3 * o.noise;
-  crest.noise = o.noise;
   // Crest points of both types at once: a valley point beside a stronger ridge is the fit's
   // overshoot next to the crease (and the other way round), not a line of its own.
   std::vector<std::uint32_t> all_crests;

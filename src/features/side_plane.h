@@ -20,15 +20,10 @@ struct SideWindow {
   double along = 0;         // ... and within this of q along t
   Vec3d n = Vec3d::Zero();  // optional: no higher above or below q along n than
   double max_rise = INFINITY, slack = 0;  // max_rise x offset + slack (the other face of a thin sheet)
-  double seed_width = 0;    // > 0: the plane of the face nearest the line, not of the whole window:
-  double inlier = 0;        // fitted to the points within gap + seed_width across, then (twice) to
-                            // the window's points within `inlier` of that plane
 };
 
 // The PCA plane of the points of `found` in the window on the side `side` (+1: along u, -1:
-// against it). False when fewer than 6 points are there or they have no plane. With seed_width
-// and inlier, a face narrower than the window (a flange's rim, a chamfer's neighbour) gives its
-// own plane: the plain fit over the window also takes the face beyond its far corner and tilts.
+// against it). False when fewer than 6 points are there or they have no plane.
 bool side_plane(const FeatureInput& input, const std::vector<Neighbour>& found, const SideWindow& w, double side,
                 LocalPlane& plane);
 

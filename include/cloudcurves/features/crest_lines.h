@@ -23,8 +23,6 @@ struct CrestOptions {
                                  // is used when shorter
   double max_off_surface = 0;    // place_on_crease: the side planes' line is not taken where it
                                  // passes farther than this from every sample (0: not tested)
-  double noise = 0;              // place_on_crease: the scan's noise (RMS, cloud units); a side
-                                 // plane takes the points within half a spacing plus this of it
 };
 
 // The points of `points` (potential feature points of one type, ascending indices) whose
@@ -48,9 +46,7 @@ FeatureGraph link_crest_points(const FeatureInput& input, const std::vector<std:
 // its larger curvature) to the mean across-line offset of the potential feature points `points`
 // within suppress_radius and slice / 2 along, weighted by how far their |strength| exceeds sigma:
 // the middle of the band. Then, where planes fitted to the cloud points on either side (beyond
-// 1.5 spacings, within 2 x suppress_radius across and 2 slices along; each the plane of the face
-// nearest the line: fitted to the nearer half of its window, then to the window's points within
-// half a spacing plus `noise` of it) meet at more than 10 degrees, onto their line of
+// 1.5 spacings, within 2 x suppress_radius across and 2 slices along) meet at more than 10 degrees, onto their line of
 // intersection, twice; a move of more than 3 spacings is not made, nor one onto a line that
 // passes farther than max_off_surface from every cloud point within 2 slices along it (the planes
 // of the faces beside a narrow chamfer meet outside the solid: the line stays on the chamfer). Points not in `points`
