@@ -47,12 +47,15 @@ struct BandPoint {
 using Band = std::function<std::optional<BandPoint>(double, double)>;
 
 // The defaults suit scans, whose ridge bands are several slices wide; these bands are 1.5 slices
-// wide and the lines short, so the cleaning radii are scaled down with them.
+// wide and the lines short, so the cleaning radii are scaled down with them. The grid is flat: its
+// curvature is given, not its shape, so the end trimming, which cuts free ends where the surface
+// does not fold across the line, is off (it would take every line of a flat grid).
 FeatureLineOptions grid_options() {
   FeatureLineOptions o;
   o.sigma = 1;
   o.thin_radius_slices = 1.5;
   o.min_branch_spacings = 12;
+  o.trim_off_crease = false;
   return o;
 }
 

@@ -431,6 +431,33 @@ TEST(CylinderLines, AFacetedCylinderGivesOnlyItsRims) {
   EXPECT_GE(s.recall, 0.9) << s.recall;
 }
 
+TEST(CylinderLines, FacetEdgesShallowerThanACreaseGiveNoLines) {
+  // 48 facets, 7.5 degrees apart: less than the 10 degrees at which the side planes see a crease,
+  // and too few facet edges are drawn for the facet rule's parallel neighbours. A free end on no
+  // fold is off the crease, so such lines are cut back, and short ones go.
+  const TriangleMesh prism = prism_mesh(48);
+  const Cloud cloud = sampled_mesh(prism, 60000, 11);
+  const auto side_length = [](const Extraction& r) {  // line length on the side, in spacings
+    double length = 0;
+    for (const auto& line : test::polylines(r.lines, r.origin))
+      for (std::size_t k = 1; k < line.size(); ++k)
+        if (std::abs(0.5 * (line[k] + line[k - 1]).z()) < 15 - 3 * r.spacing) length += (line[k] - line[k - 1]).norm();
+    return length / r.spacing;
+  };
+  FeatureLineOptions untrimmed;
+  untrimmed.trim_off_crease = false;
+  const double before = side_length(extract(cloud, untrimmed));
+  ASSERT_GT(before, 20.0);  // the lines are there to be removed (measured 108)
+  const Extraction r = extract(cloud);
+  EXPECT_LT(side_length(r), 5.0) << before;  // measured 0; 39 before this rule, on a cloud like it
+  // The rims (90 degrees) stay.
+  const double step = 0.25 * r.spacing;
+  const test::RidgeScore s = test::ridge_recall_precision(
+      test::densified(test::polylines(r.lines, r.origin), step),
+      test::densified(test::crease_polylines(test::mesh_creases(prism, 30), -1), step), 1.5 * r.spacing);
+  EXPECT_GE(s.recall, 0.95) << s.recall;
+}
+
 TEST(CylinderLines, AHexagonalPrismKeepsItsSideEdges) {
   // Six sides: 60 degrees per edge is a crease, not a facet of something round.
   const TriangleMesh prism = prism_mesh(6);

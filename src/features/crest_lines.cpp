@@ -230,7 +230,15 @@ std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree
         const Vec3d a_out = na.dot(n) < 0 ? Vec3d(-na) : na, b_out = nb.dot(n) < 0 ? Vec3d(-nb) : nb;
         (*turn_deg)[k] = static_cast<float>(std::acos(std::clamp(a_out.dot(b_out), -1.0, 1.0)) * 180 / M_PI);
       }
-      if (std::abs(c) > min_dihedral_cos) break;  // no crease here: a rounded ridge stays as it is
+      if (std::abs(c) > min_dihedral_cos) {  // no crease here: a rounded ridge stays as it is
+        // Off the crease when the point's own normal lies in that one plane too (a point out on a
+        // face, a shallow facet edge); where it does not, the windows straddle a thin sheet's two
+        // faces and read as one plane beside its rim.
+        const Vec3d n = td.cross(ud).normalized();
+        if (off_crease && round == 0 && std::abs(n.dot(na)) > min_dihedral_cos && std::abs(n.dot(nb)) > min_dihedral_cos)
+          (*off_crease)[k] = 1;
+        break;
+      }
       // The point of both planes nearest to q: q - [na nb] G^-1 r with G the Gram matrix.
       const double ra = na.dot(q - ca), rb = nb.dot(q - cb);
       const double det = 1 - c * c;

@@ -53,8 +53,10 @@ FeatureGraph link_crest_points(const FeatureInput& input, const std::vector<std:
 // (closing extensions) stay where they are. `tree` is over input.positions. With `turn_deg`,
 // also the angle in degrees between the two side planes at each placed point (how far the
 // surface turns across the line there; NaN where no plane fits on a side or the point was not
-// placed). With `off_crease`, 1 at each point whose side planes meet at more than 10 degrees
-// along a line more than 3 spacings away: a point on a face beside a crease, not on one.
+// placed). With `off_crease`, 1 at each point off a crease: its side planes meet at more than 10
+// degrees along a line more than 3 spacings away (a point on a face beside a crease), or at less
+// than 10 degrees with the point's own normal within 10 degrees of both (the surface does not fold
+// there: a point out on a face, or on a facet edge of something round shallower than that).
 std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree, double spacing,
                                    const std::vector<float>& strength, const std::vector<std::uint32_t>& points,
                                    double sigma, const std::vector<std::uint32_t>& line_points,
