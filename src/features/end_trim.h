@@ -2,9 +2,9 @@
 // Free line ends that run off their crease onto a face: a crest point a few spacings beside a
 // square edge can still be the strongest across its own line direction, and a short spur then
 // leaves the edge. Where the planes fitted either side of such a point meet, the crease is more
-// than 3 spacings away (place_on_crease's off_crease): it lies beside a crease, not on one. Its
-// points are taken off the free end before the ends are closed, so that closing extends the line
-// from the crease. Internal to the features module.
+// than 3 spacings away, or they do not fold at all (place_on_crease's off_crease): it lies beside
+// a crease, or on none. Its points are taken off the free end before the ends are closed, so that
+// closing extends the line from the crease. Internal to the features module.
 #include <cloudcurves/features/crest_lines.h>
 #include <cloudcurves/features/feature_graph.h>
 
