@@ -93,24 +93,23 @@ test('one progress bar over the whole job, never moving back', async () => {
   await recordBar('features-progress');
   await page.locator('#neighbours').fill('20');  // new estimates: every stage runs
   await page.locator('#neighbours').press('Enter');
-  // Meanwhile the server's own fraction, polled.
-  let job = null;
-  for (let i = 0; i < 200 && !job; ++i) {
-    const all = await jobs();
-    if (all.length > before) job = all[all.length - 1].id;
-    else await sleep(20);
+  // Meanwhile the server's own fraction, polled as fast as it answers. The new job is the next id
+  // (ids count from 1), asked for directly: listing every job on each try took long enough, on a
+  // quiet machine, for a 40k-point job to be past its estimates when first seen.
+  const job = before + 1;
+  let s = null;
+  for (let i = 0; i < 2000 && !s; ++i) {
+    const res = await ask(`api/features/jobs/${job}`);
+    if (res.ok) s = await res.json();
+    else await sleep(2);
   }
-  assert.ok(job, 'no job started');
-  const server = [];
-  for (;;) {
-    const s = await getJson(`/api/features/jobs/${job}`);
+  assert.ok(s, 'no job started');
+  const server = [s.progress];
+  while (s.state === 'running') {
+    s = await getJson(`/api/features/jobs/${job}`);
     server.push(s.progress);
-    if (s.state !== 'running') {
-      assert.equal(s.state, 'done');
-      break;
-    }
-    await sleep(15);
   }
+  assert.equal(s.state, 'done');
   await waitLines();
   await sleep(100);
   const bar = await stopBar();
