@@ -298,14 +298,23 @@ test('opening another cloud by path asks about unsaved curves, then replaces eve
 test('uploading a cloud shows its progress and opens it', async () => {
   const file = join(session.scratch, 'patch upload.ply');
   execFileSync(cli, ['sample', 'patch', '-n', '20000', '-o', file, '-q']);
+  // The upload throttled to 1 MB/s (Chromium's network emulation), so that it takes a moment
+  // whatever the machine: on a quiet one the whole open took less than the bar's first update.
+  const cdp = await page.context().newCDPSession(page);
+  await cdp.send('Network.enable');
+  await cdp.send('Network.emulateNetworkConditions',
+    { offline: false, latency: 0, downloadThroughput: -1, uploadThroughput: 1024 * 1024 });
   await recordBar('open-progress');
   await page.locator('#open-file').setInputFiles(file);
   await page.waitForFunction(() => window.cloudcurves.state.info && window.cloudcurves.state.info.name === 'patch upload.ply',
     null, { timeout: 60000 });
   const bar = await stopBar();
+  await cdp.send('Network.emulateNetworkConditions', { offline: false, latency: 0, downloadThroughput: -1, uploadThroughput: -1 });
+  await cdp.detach();
   const run = bar.slice(bar.lastIndexOf(0));  // from this upload's start
   nonDecreasing(run, 'the upload progress bar');
   assert.ok(run.some((v) => v > 0 && v < 1), 'the bar went from 0 to 1 at once');
+  console.log(`upload bar: ${[...new Set(run.map((v) => v.toFixed(2)))].join(' ')}`);
   const info = await get('/api/info');
   assert.equal(info.name, 'patch upload.ply');
   assert.equal(info.points, 20000);
