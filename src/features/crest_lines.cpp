@@ -208,6 +208,7 @@ std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree
     // side (leaving out the rounded band in between) intersect: the crease itself, between the
     // samples. Twice, as the first split may have been off the crease.
     const Vec3d td = t.cast<double>(), ud = u.cast<double>();
+    const Vec3d n = td.cross(ud).normalized();  // the point's own (oriented) normal, for both tests below
     Vec3d q = out[k];
     for (int round = 0; round < 2; ++round) {
       tree.radius(q.cast<float>(), static_cast<float>(2 * o.suppress_radius), found);
@@ -224,9 +225,8 @@ std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree
       const Vec3d &ca = a.centroid, &na = a.fit.normal, &cb = b.centroid, &nb = b.fit.normal;
       const double c = na.dot(nb);
       if (turn_deg) {
-        // The planes' normals turned to the point's own (oriented) normal, so that a fold of 120
-        // degrees reads 120, not 60.
-        const Vec3d n = td.cross(ud).normalized();
+        // The planes' normals turned to the point's own normal, so that a fold of 120 degrees
+        // reads 120, not 60.
         const Vec3d a_out = na.dot(n) < 0 ? Vec3d(-na) : na, b_out = nb.dot(n) < 0 ? Vec3d(-nb) : nb;
         (*turn_deg)[k] = static_cast<float>(std::acos(std::clamp(a_out.dot(b_out), -1.0, 1.0)) * 180 / M_PI);
       }
@@ -234,7 +234,6 @@ std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree
         // Off the crease when the point's own normal lies in that one plane too (a point out on a
         // face, a shallow facet edge); where it does not, the windows straddle a thin sheet's two
         // faces and read as one plane beside its rim.
-        const Vec3d n = td.cross(ud).normalized();
         if (off_crease && round == 0 && std::abs(n.dot(na)) > min_dihedral_cos && std::abs(n.dot(nb)) > min_dihedral_cos)
           (*off_crease)[k] = 1;
         break;
