@@ -257,3 +257,42 @@ TEST(StoneToolLines, ResultsDoNotDependOnTheThreadCount) {
     EXPECT_EQ(one.lines.lines[i].polyline, two.lines.lines[i].polyline);
   }
 }
+
+TEST(PlateLines, RimsOfAPlateTenSpacingsThick) {
+  // A 40 x 30 x 1 plate, 10 spacings thick. The planes that place a line point on its crease and
+  // tell whether a free end lies beside one are fitted to the points either side of it out to 12
+  // spacings (crest_lines.h): at a rim edge, the window over the plate's face also reached the
+  // other face, one thickness below, and its plane came out between the two. They now take only
+  // points whose normals lie within 90 degrees of the line point's own. Scored on the 8 long rim
+  // edges (the middle 80% for recall), within one spacing.
+  sample::SampleOptions o;
+  o.points = 60000;
+  o.seed = 6;
+  const Vec3d size(40, 30, 1);
+  const Cloud plate = sample::sample_box(size, o);
+  std::vector<std::vector<Vec3d>> edges, middles;
+  const Vec3d h = size / 2;
+  for (int axis = 0; axis < 2; ++axis)
+    for (int side : {-1, 1})
+      for (double z : {-h.z(), h.z()}) {
+        std::vector<Vec3d> edge;
+        for (double t = -1; t <= 1.0001; t += 0.005) {
+          Vec3d p;
+          p[axis] = t * h[axis];
+          p[1 - axis] = side * h[1 - axis];
+          p.z() = z;
+          edge.push_back(p);
+        }
+        middles.emplace_back(edge.begin() + 40, edge.end() - 40);
+        edges.push_back(edge);
+      }
+  const Extracted e = extract(plate);
+  const Score r = score(e, middles, e.spacing), p = score(e, edges, e.spacing);
+  SCOPED_TRACE(::testing::Message() << "thickness " << size.z() / e.spacing << " spacings, " << e.lines.lines.size()
+                                    << " lines: recall " << r.recall << ", precision " << p.precision);
+  // Measured: recall 0.90, precision 0.83 (seeds 7-9: 0.92-0.94, 0.85-0.86); with the windows
+  // over both faces 0.74 and 0.70. At 6 spacings thick neither works (the estimates' own
+  // neighbourhoods take in both faces): recall 0.17 and 0.13.
+  EXPECT_GE(r.recall, 0.85);
+  EXPECT_GE(p.precision, 0.78);
+}

@@ -208,7 +208,11 @@ std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree
     // side (leaving out the rounded band in between) intersect: the crease itself, between the
     // samples. Twice, as the first split may have been off the crease.
     const Vec3d td = t.cast<double>(), ud = u.cast<double>();
-    const Vec3d n = td.cross(ud).normalized();  // the point's own (oriented) normal, for both tests below
+    const Vec3d n = td.cross(ud).normalized();  // the point's own normal (either sign), for both tests below
+    // Its oriented normal: only points whose normals lie within 90 degrees of it are fitted, so
+    // that the windows keep to the point's own sheet. Either face of a crease that turns by less
+    // than 180 degrees passes; the other face of a thin wall, a few spacings behind, faces away.
+    const Vec3d sheet = input.d1[i].cross(input.d2[i]).cast<double>();
     Vec3d q = out[k];
     for (int round = 0; round < 2; ++round) {
       tree.radius(q.cast<float>(), static_cast<float>(2 * o.suppress_radius), found);
@@ -219,9 +223,16 @@ std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree
       window.gap = gap;
       window.width = 2 * o.suppress_radius;
       window.along = 2 * o.slice;
+      window.sheet = sheet;
       LocalPlane a, b;
-      if (!features_detail::side_plane(input, found, window, 1, a) || !features_detail::side_plane(input, found, window, -1, b))
-        break;
+      Vec3d ma, mb;
+      auto both = [&] {
+        return features_detail::side_plane(input, found, window, 1, a, &ma) && features_detail::side_plane(input, found, window, -1, b, &mb);
+      };
+      if (!both()) {
+        window.sheet = Vec3d::Zero();
+        if (!both()) break;
+      }
       const Vec3d &ca = a.centroid, &na = a.fit.normal, &cb = b.centroid, &nb = b.fit.normal;
       const double c = na.dot(nb);
       if (turn_deg) {
@@ -231,10 +242,18 @@ std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree
         (*turn_deg)[k] = static_cast<float>(std::acos(std::clamp(a_out.dot(b_out), -1.0, 1.0)) * 180 / M_PI);
       }
       if (std::abs(c) > min_dihedral_cos) {  // no crease here: a rounded ridge stays as it is
-        // Off the crease when the point's own normal lies in that one plane too (a point out on a
-        // face, a shallow facet edge); where it does not, the windows straddle a thin sheet's two
+        // Off the crease where both windows hold one face (their points' normals agree) and the
+        // two planes are one (less than a spacing apart at q, where a step would part them): a
+        // point out on a face, a shallow facet edge. Failing that, where the point's own normal
+        // lies in both planes too; where it does not, the windows straddle a thin sheet's two
         // faces and read as one plane beside its rim.
-        if (off_crease && round == 0 && std::abs(n.dot(na)) > min_dihedral_cos && std::abs(n.dot(nb)) > min_dihedral_cos)
+        bool flat = false;
+        if (ma.dot(mb) > 0.25) {
+          const Vec3d oa = na.dot(ma) < 0 ? Vec3d(-na) : na, ob = nb.dot(mb) < 0 ? Vec3d(-nb) : nb;
+          flat = std::abs(oa.dot(q - ca) - ob.dot(q - cb)) < spacing;
+        }
+        if (off_crease && round == 0 &&
+            (flat || (std::abs(n.dot(na)) > min_dihedral_cos && std::abs(n.dot(nb)) > min_dihedral_cos)))
           (*off_crease)[k] = 1;
         break;
       }

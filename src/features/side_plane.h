@@ -20,11 +20,14 @@ struct SideWindow {
   double along = 0;         // ... and within this of q along t
   Vec3d n = Vec3d::Zero();  // optional: no higher above or below q along n than
   double max_rise = INFINITY, slack = 0;  // max_rise x offset + slack (the other face of a thin sheet)
+  Vec3d sheet = Vec3d::Zero();  // optional: only points whose normal (d1 x d2) lies within 90 degrees of this
 };
 
 // The PCA plane of the points of `found` in the window on the side `side` (+1: along u, -1:
-// against it). False when fewer than 6 points are there or they have no plane.
+// against it). False when fewer than 6 points are there or they have no plane. `mean_normal`, if
+// given, receives the mean of the members' oriented normals (d1 x d2; its length says how much
+// they agree: 1 for one face, about 0 for both faces of a sheet).
 bool side_plane(const FeatureInput& input, const std::vector<Neighbour>& found, const SideWindow& w, double side,
-                LocalPlane& plane);
+                LocalPlane& plane, Vec3d* mean_normal = nullptr);
 
 }  // namespace cloudcurves::features_detail
