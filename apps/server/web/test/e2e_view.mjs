@@ -274,7 +274,7 @@ test('at 1280x800 every control is reachable without scrolling: headers always, 
   for (const c of start) assert.ok(inside(c), `${c.what} at ${c.top}..${c.bottom} is outside the window`);
   for (const id of sections) {
     await page.locator(`#${id} > summary`).evaluate((s) => s.parentElement.open || s.click());
-    await page.waitForTimeout(50);
+    await page.waitForFunction((i) => document.getElementById(i).open, id);
     const panel = await page.evaluate(() => {
       const p = document.getElementById('panel');
       return { overflow: p.scrollHeight - p.clientHeight, top: p.scrollTop };
@@ -345,7 +345,12 @@ test('tablets: the view takes at least 60% of the screen, the panel is a drawer,
       await cdp.send('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: [{ x, y }] });
       for (let i = 1; i <= 10; ++i) await cdp.send('Input.dispatchTouchEvent', { type: 'touchMove', touchPoints: [{ x: x + 12 * i, y }] });
       await cdp.send('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
-      await p.waitForTimeout(300);
+      // The camera follows over frames: wait for it (or time out and report) instead of a fixed
+      // pause that a loaded machine may not fill with frames.
+      await p.waitForFunction((from) => {
+        const c = window.cloudcurves.viewer.camera.position.toArray();
+        return Math.hypot(...c.map((v, k) => v - from[k])) > 1;
+      }, c0, { timeout: 10000 }).catch(() => {});
       const c1 = await cam();
       const moved = Math.hypot(...c1.map((v, k) => v - c0[k]));
       assert.ok(moved > 1, `${name}: a touch drag moved the camera by ${moved}`);
