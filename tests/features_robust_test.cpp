@@ -156,8 +156,8 @@ TEST(GearLines, ToothEdgesAndRootsFoundAsRidgesAndValleys) {
     const test::RidgeScore s = test::ridge_recall_precision(test::densified(test::polylines(r.lines, r.origin, type), step),
                                                             test::densified(test::crease_polylines(creases, type), step), tolerance);
     SCOPED_TRACE(::testing::Message() << (type == 0 ? "ridges" : "valleys") << " spacing " << r.spacing);
-    EXPECT_GE(s.recall, 0.75) << s.recall;  // measured 0.80-0.81
-    EXPECT_GE(s.precision, 0.75) << s.precision;  // 0.82-0.90
+    EXPECT_GE(s.recall, 0.75) << s.recall;  // measured 0.84-0.87 (0.80-0.81 when written)
+    EXPECT_GE(s.precision, 0.75) << s.precision;  // 0.90-0.99 (0.82-0.90)
   }
 }
 
@@ -233,8 +233,8 @@ TEST(GearLines, FoundThroughNoiseUpToTwiceTheSpacing) {
           test::densified(test::polylines(lines, noisy.origin, type), step),
           test::densified(test::crease_polylines(creases, type), step), tolerance);
       SCOPED_TRACE(type == 0 ? "ridges" : "valleys");
-      EXPECT_GE(s.recall, 0.65) << s.recall;  // measured 0.75-0.78
-      EXPECT_GE(s.precision, 0.65) << s.precision;  // 0.78-0.96
+      EXPECT_GE(s.recall, 0.65) << s.recall;  // measured 0.76-0.81 (0.75-0.78 when written)
+      EXPECT_GE(s.precision, 0.65) << s.precision;  // 0.81-0.98 (0.78-0.96)
     }
   }
 }
@@ -272,7 +272,8 @@ TEST(GearLines, UnderNoiseTheSurroundingsAreMeasuredInNoiseWidths) {
   const test::RidgeScore a = score(by_noise), b = score(by_spacing);
   SCOPED_TRACE(::testing::Message() << "noise ring: recall " << a.recall << " precision " << a.precision
                                     << "; spacing ring: recall " << b.recall << " precision " << b.precision);
-  // Measured: recall 0.77 -> 0.80, precision 0.91 -> 0.90 (all creases, within 3 spacings).
+  // Measured: recall 0.76 -> 0.81, precision 0.91 both (all creases, within 3 spacings; 0.77 -> 0.80
+  // and 0.91 -> 0.90 when written).
   EXPECT_GE(a.recall, b.recall + 0.02);
   EXPECT_GE(a.precision, b.precision - 0.03);
   EXPECT_GE(a.recall, 0.75);
