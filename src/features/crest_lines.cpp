@@ -247,13 +247,13 @@ std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree
         // point out on a face, a shallow facet edge. Failing that, where the point's own normal
         // lies in both planes too; where it does not, the windows straddle a thin sheet's two
         // faces and read as one plane beside its rim.
-        bool flat = false;
-        if (ma.dot(mb) > 0.25) {
+        const auto one_plane = [&] {
+          if (!(ma.dot(mb) > 0.25)) return false;
           const Vec3d oa = na.dot(ma) < 0 ? Vec3d(-na) : na, ob = nb.dot(mb) < 0 ? Vec3d(-nb) : nb;
-          flat = std::abs(oa.dot(q - ca) - ob.dot(q - cb)) < spacing;
-        }
+          return std::abs(oa.dot(q - ca) - ob.dot(q - cb)) < spacing;
+        };
         if (off_crease && round == 0 &&
-            (flat || (std::abs(n.dot(na)) > min_dihedral_cos && std::abs(n.dot(nb)) > min_dihedral_cos)))
+            (one_plane() || (std::abs(n.dot(na)) > min_dihedral_cos && std::abs(n.dot(nb)) > min_dihedral_cos)))
           (*off_crease)[k] = 1;
         break;
       }

@@ -46,7 +46,9 @@ FeatureGraph link_crest_points(const FeatureInput& input, const std::vector<std:
 // its larger curvature) to the mean across-line offset of the potential feature points `points`
 // within suppress_radius and slice / 2 along, weighted by how far their |strength| exceeds sigma:
 // the middle of the band. Then, where planes fitted to the cloud points on either side (beyond
-// 1.5 spacings, within 2 x suppress_radius across and 2 slices along) meet at more than 10 degrees, onto their line of
+// 1.5 spacings, within 2 x suppress_radius across and 2 slices along; only points whose normals
+// lie within 90 degrees of the line point's, unless a side then has fewer than 6, so that the
+// far face of a thin wall is left out) meet at more than 10 degrees, onto their line of
 // intersection, twice; a move of more than 3 spacings is not made, nor one onto a line that
 // passes farther than max_off_surface from every cloud point within 2 slices along it (the planes
 // of the faces beside a narrow chamfer meet outside the solid: the line stays on the chamfer). Points not in `points`
@@ -55,8 +57,10 @@ FeatureGraph link_crest_points(const FeatureInput& input, const std::vector<std:
 // surface turns across the line there; NaN where no plane fits on a side or the point was not
 // placed). With `off_crease`, 1 at each point off a crease: its side planes meet at more than 10
 // degrees along a line more than 3 spacings away (a point on a face beside a crease), or at less
-// than 10 degrees with the point's own normal within 10 degrees of both (the surface does not fold
-// there: a point out on a face, or on a facet edge of something round shallower than that).
+// than 10 degrees as one plane (both sides' points' normals agree and the planes lie less than a
+// spacing apart at the point) or with the point's own normal within 10 degrees of both (the
+// surface does not fold there: a point out on a face, or on a facet edge of something round
+// shallower than that).
 std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree, double spacing,
                                    const std::vector<float>& strength, const std::vector<std::uint32_t>& points,
                                    double sigma, const std::vector<std::uint32_t>& line_points,
