@@ -12,6 +12,7 @@
 #include <cmath>
 #include <functional>
 
+#include "estimate/visibility_vote.h"
 #include "support/estimate_support.h"
 
 namespace cloudcurves {
@@ -59,6 +60,36 @@ TEST(Orientation, ClosedSphereAndEllipsoidPointOutward) {
   orient_normals(el.points(), n, el.graph);
   const Vec3f inv2 = axes.cwiseProduct(axes).cwiseInverse();
   EXPECT_EQ(wrong(el, n, [&](std::size_t i) { return el.points()[i].cwiseProduct(inv2); }), 0u);
+}
+
+TEST(Orientation, EachVoterTellsItsOwnSide) {
+  // A region whose normals are not consistent (here: a sphere whose lower half points in) gets
+  // no clear vote, but each of its voters tells its own side; orient_normals then seeds the
+  // region from them (the rotor of RealMeshes: a region that ran round a thin wall's rim).
+  const Indexed s(sample::sample_sphere(1, sampled(20000, 3)));
+  std::vector<Vec3f> normals(s.cloud.size());
+  std::vector<std::uint32_t> members;
+  for (std::uint32_t i = 0; i < s.cloud.size(); ++i) {
+    const Vec3f& p = s.cloud.points[i];
+    normals[i] = p.z() >= 0 ? p.normalized() : Vec3f(-p.normalized());
+    members.push_back(i);
+  }
+  estimate_detail::RayField field;
+  field.tree = s.tree.get();
+  field.band = 2 * median_spacing(*s.tree);
+  field.centre = Vec3d::Zero();
+  field.radius = 1.5;
+  std::vector<estimate_detail::Voter> voters;
+  estimate_detail::visibility_vote(field, s.cloud.points, normals, members, 24, &voters);
+  ASSERT_EQ(voters.size(), 24u);
+  int up = 0, down = 0;
+  for (const estimate_detail::Voter& v : voters) {
+    const bool upper = s.cloud.points[v.point].z() >= 0;
+    (upper ? up : down) += 1;
+    EXPECT_EQ(v.sign, upper ? 1 : -1) << v.point;
+  }
+  EXPECT_GT(up, 5);
+  EXPECT_GT(down, 5);
 }
 
 TEST(Orientation, ThinDiscStaysOutwardOnBothFaces) {

@@ -199,10 +199,13 @@ TEST(BoxLines, LinesStayOnTheEdgesUpToTheCorners) {
   SCOPED_TRACE(::testing::Message() << "mean distance to the edges: " << d_kept << " spacings (" << off_kept
                                     << " samples beyond half a spacing); without trimming and corners " << d_smooth
                                     << " (" << off_smooth << ")");
-  // Measured: 0.19 spacings (2580 samples of 0.1 spacing beyond half a spacing); without trimming
-  // and corners 0.41 (5780). 0.16 before the placement's surface test, which leaves a few edge
-  // points at the band's middle where no sample lies near the faces' line (crest_lines.h), and
-  // before copies of lines went (they lay on the edges). The placement target: a quarter spacing.
+  // Measured: 0.13 spacings (1505 samples of 0.1 spacing beyond half a spacing); without trimming
+  // and corners 0.46 (6377). 0.19 (2580) before the estimates kept to each point's own sheet
+  // (sheets.h: 1-5 spacings from an edge, the 2 or 3 points of the other face that leave a gap
+  // are left out, and the band narrows); 0.16 before the placement's surface test, which leaves a
+  // few edge points at the band's middle where no sample lies near the faces' line
+  // (crest_lines.h), and before copies of lines went (they lay on the edges). The placement
+  // target: a quarter spacing.
   EXPECT_LT(d_kept, 0.25);
   EXPECT_GT(kept.lines.report.trimmed_points, 0u);
   EXPECT_GT(kept.lines.report.corners, 0u);
@@ -291,8 +294,10 @@ TEST(PlateLines, RimsOfAPlateTenSpacingsThick) {
   SCOPED_TRACE(::testing::Message() << "thickness " << size.z() / e.spacing << " spacings, " << e.lines.lines.size()
                                     << " lines: recall " << r.recall << ", precision " << p.precision);
   // Measured: recall 0.90, precision 0.83 (seeds 7-9: 0.92-0.94, 0.85-0.86); with the windows
-  // over both faces 0.74 and 0.70. At 6 spacings thick neither works (the estimates' own
-  // neighbourhoods take in both faces): recall 0.17 and 0.13.
+  // over both faces 0.74 and 0.70. Thinner, the rim face itself is the limit: 8 spacings across
+  // (recall 0.61, precision 0.59) or 6 (0.10, 0.16), the 30 nearest of each of its points reach
+  // both its edges, its normals turn across its whole width, and it reads as one rounded edge.
+  // (The faces themselves read flat at any thickness above about 4.5 spacings: sheets.h.)
   EXPECT_GE(r.recall, 0.85);
   EXPECT_GE(p.precision, 0.78);
 }

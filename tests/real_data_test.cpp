@@ -19,18 +19,14 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "support/cgal_data.h"
 #include "support/temp_dir.h"
 
 using namespace cloudcurves;
 
 namespace {
 
-std::string data_file(const std::string& relative) {
-  const char* dir = std::getenv("CLOUDCURVES_CGAL_DATA_DIR");
-  if (dir == nullptr || *dir == '\0') return "";
-  const std::string path = std::string(dir) + "/" + relative;
-  return std::ifstream(path).good() ? path : "";
-}
+std::string data_file(const std::string& relative) { return test::cgal_data_file(relative); }
 
 
 // Unit normal of the plane through the k nearest points of point i (PCA), sign arbitrary.

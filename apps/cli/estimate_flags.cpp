@@ -16,6 +16,9 @@ void EstimateFlags::add_to(CLI::App& sub, const std::string& smooth_sigma_flag) 
   sub.add_option("--angle", estimate.select_angle_deg, "Angle criterion in degrees, 0 keeps all M (method.md B.2)")
       ->check(number_in(0, 179))
       ->capture_default_str();
+  sub.add_flag("--all-sheets", all_sheets,
+               "Fit every point to all M neighbours, as the paper, even those on another sheet (the far face of a "
+               "wall thinner than the neighbourhood; by default they are left out)");
   smooth_iterations_ = sub.add_option("--smooth-iterations", estimate.smoothing.iterations,
                                       "Smoothing iterations, 0: none (method.md B.3); absent: from the scan's noise (0 on "
                                       "a clean scan, 5 on a noisy one)")
@@ -54,6 +57,7 @@ CurvatureOptions EstimateFlags::resolve(const char* command) const {
   options.adaptive_smoothing = smooth_iterations_ == nullptr || smooth_iterations_->count() == 0;
   options.smoothing.method = parse_name<SmoothingMethod>(smoothing);
   options.fit_normals = parse_name<NormalMethod>(fit_normals);
+  options.own_sheet = !all_sheets;
   options.orientation.method = parse_name<OrientationMethod>(orient);
   if (options.orientation.method == OrientationMethod::viewpoint) {
     if (viewpoint.size() != 3) throw Error(std::string(command) + ": --orient viewpoint needs --viewpoint X Y Z");

@@ -17,6 +17,7 @@ struct EstimateFlags {
   std::string orient = name_of(OrientationOptions{}.method);
   std::string fit_normals = name_of(CurvatureOptions{}.fit_normals);
   std::vector<double> viewpoint;
+  bool all_sheets = false;  // --all-sheets: CurvatureOptions::own_sheet off
   bool timings = false;
 
   // `smooth_sigma_flag` names the Gaussian width option: "--sigma" for `curvature`, where the name

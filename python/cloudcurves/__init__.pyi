@@ -132,7 +132,8 @@ def curvature(cloud: Cloud, *, neighbours: int = ..., progress: Optional[Progres
               angle: float = ..., smooth_iterations: int = ..., smoothing: Literal["gaussian", "taubin"] = ...,
               lambda_: float = ..., mu: float = ..., sigma: float = ...,
               orient: Literal["visibility", "outward", "viewpoint", "input"] = ...,
-              viewpoint: Sequence[float] = ..., fit_normals: Literal["quadric", "pca"] = ...) -> Curvature: ...
+              viewpoint: Sequence[float] = ..., fit_normals: Literal["quadric", "pca"] = ...,
+              all_sheets: bool = ...) -> Curvature: ...
 def features(cloud: Cloud, *, progress: Optional[Progress] = ..., sigma: float = ..., bend: float = ...,
              strength: Literal["prominence", "curvature"] = ..., ring: Tuple[float, float] = ..., axes: str = ...,
              keep_outliers: bool = ..., no_denoise: bool = ..., noise: float = ..., slice: float = ...,
@@ -144,6 +145,7 @@ def features(cloud: Cloud, *, progress: Optional[Progress] = ..., sigma: float =
              mu: float = ..., smooth_sigma: float = ...,
              orient: Literal["visibility", "outward", "viewpoint", "input"] = ...,
              viewpoint: Sequence[float] = ..., fit_normals: Literal["quadric", "pca"] = ...,
+             all_sheets: bool = ...,
              style: Literal["lithic", "analysis"] = ..., views: str = ..., no_align: bool = ..., unit: str = ...,
              scale: float = ...) -> FeatureLines: ...
 def illustration(cloud: Cloud, lines: Union[FeatureLines, Sequence[Union[FeatureLine, ArrayN3]]], *,

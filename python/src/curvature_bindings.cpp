@@ -33,6 +33,9 @@ CurvatureOptions estimate_options(Options& o, const char* smooth_sigma, const Cl
   o.take("orient", orient);
   o.take("viewpoint", viewpoint);
   o.take("fit_normals", fit_normals);
+  bool all_sheets = false;
+  o.take("all_sheets", all_sheets);
+  options.own_sheet = !all_sheets;
   // The CLI11 checks of the flags.
   if (options.neighbours < 3 || options.neighbours > 1000)
     throw Error(fn + ": neighbours=" + std::to_string(options.neighbours) + " is outside 3..1000");

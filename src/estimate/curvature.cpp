@@ -5,6 +5,7 @@
 #include <cloudcurves/core/format.h>
 #include <cloudcurves/estimate/neighbours.h>
 #include <cloudcurves/estimate/normals.h>
+#include <cloudcurves/estimate/sheets.h>
 
 #include <chrono>
 #include <cmath>
@@ -71,6 +72,7 @@ CurvatureField estimate_curvature(const Cloud& cloud, const KdTree& tree, const 
   NeighbourIndices neighbours = find_neighbours(tree, m, progress);
   out.seconds.neighbours = clock.lap();
   out.normals = estimate_normals(points, neighbours, NormalMethod::pca, progress);
+  if (options.own_sheet) out.sheet_cuts = keep_own_sheet(points, out.normals, neighbours, progress);
   out.seconds.normals = clock.lap();
   out.kept = select_neighbours(points, out.normals, neighbours, options.select_angle_deg, progress);
   out.seconds.selection = clock.lap();

@@ -82,9 +82,11 @@ AngleSelector::AngleSelector(std::size_t k, double angle_deg) : k_(k) {
   order_.resize(cap_);
 }
 
-std::size_t AngleSelector::select(const Vec3f* P, std::size_t i, const Vec3f& w, const std::uint32_t* row, float& far2) {
+std::size_t AngleSelector::select(const Vec3f* P, std::size_t i, const Vec3f& w, const std::uint32_t* row,
+                                  std::size_t row_count, float& far2) {
   far2 = 0;
   if (!w.allFinite()) return 0;
+  const std::size_t m = std::min(row_count, k_);
   const core_detail::TangentFrame<float> frame = core_detail::tangent_frame(w);
   const float ux = frame.u.x(), uy = frame.u.y(), uz = frame.u.z();
   const float vx = frame.v.x(), vy = frame.v.y(), vz = frame.v.z();
@@ -99,7 +101,7 @@ std::size_t AngleSelector::select(const Vec3f* P, std::size_t i, const Vec3f& w,
   std::uint32_t* idx = idx_.data();
   std::uint32_t* order = order_.data();
   // Tangent-plane offsets (tu, tv), |t|^2 and |d|^2 of every neighbour first (independent work).
-  for (std::size_t j = 0; j < k_; ++j) {
+  for (std::size_t j = 0; j < m; ++j) {
     const Vec3f& q = P[row[j]];
     const float dx = q.x() - px, dy = q.y() - py, dz = q.z() - pz;
     d2[j] = dx * dx + dy * dy + dz * dz;
@@ -108,7 +110,7 @@ std::size_t AngleSelector::select(const Vec3f* P, std::size_t i, const Vec3f& w,
     t2[j] = tu[j] * tu[j] + tv[j] * tv[j];
   }
   std::size_t count = 0;
-  for (std::size_t j = 0; j < k_; ++j) {
+  for (std::size_t j = 0; j < m; ++j) {
     // No direction: a duplicate of p (d = 0) or a point within 1e-5 rad of the normal line.
     if (!(t2[j] > 1e-10f * d2[j])) continue;
     const float x = tu[j], y = tv[j];

@@ -32,9 +32,10 @@ Vec3f pca_normal_at(const Vec3f* points, std::size_t i, const std::uint32_t* row
 class AngleSelector {
  public:
   AngleSelector(std::size_t k, double angle_deg);
-  // Selects among row[0..k) around points[i] with unit normal `normal` (NaN: none kept). Returns
-  // the count; the kept indices are kept()[0..count), far2 the squared distance of the farthest.
-  std::size_t select(const Vec3f* points, std::size_t i, const Vec3f& normal, const std::uint32_t* row, float& far2);
+  // Selects among row[0..count) (count <= k) around points[i] with unit normal `normal` (NaN: none
+  // kept). Returns how many it kept: kept()[0..), far2 the squared distance of the farthest.
+  std::size_t select(const Vec3f* points, std::size_t i, const Vec3f& normal, const std::uint32_t* row,
+                     std::size_t count, float& far2);
   const std::uint32_t* kept() const { return idx_.data(); }
   std::size_t cap() const { return cap_; }
 

@@ -21,7 +21,7 @@ double noise_ratio(const std::vector<Vec3f>& points, const NeighbourIndices& nei
   if (!order.empty() && order.size() != n)
     throw Error("noise_ratio: " + std::to_string(order.size()) + " entries in the order for " + std::to_string(n) + " points");
   const std::size_t stride = std::max<std::size_t>(1, n / 20000);
-  const std::size_t k = std::min<std::size_t>(16, neighbours.k);
+  const std::size_t most = std::min<std::size_t>(16, neighbours.k);
   std::vector<double> rms((n + stride - 1) / stride, 0);
   std::vector<std::uint32_t> pick;
   if (!order.empty()) {
@@ -31,6 +31,7 @@ double noise_ratio(const std::vector<Vec3f>& points, const NeighbourIndices& nei
 #pragma omp parallel for schedule(static)
   for (std::int64_t s = 0; s < static_cast<std::int64_t>(rms.size()); ++s) {
     const std::size_t i = order.empty() ? static_cast<std::size_t>(s) * stride : pick[static_cast<std::size_t>(s)];
+    const std::size_t k = std::min(most, neighbours.count(i));  // its own sheet's (sheets.h)
     std::uint32_t members[17];
     members[0] = static_cast<std::uint32_t>(i);
     std::copy(neighbours.row(i), neighbours.row(i) + k, members + 1);

@@ -138,11 +138,11 @@ std::vector<Vec3f> refine_normals(const std::vector<Vec3f>& points, const Neighb
                 " neighbour rows and " + std::to_string(frames.size()) + " frame normals");
   std::vector<Vec3f> normals;
   core_detail::assign_large(normals, n, Vec3f(Vec3f::Zero()));
-  const std::size_t k = neighbours.k;
   const Vec3f* P = points.data();
   estimate_detail::for_chunks(n, progress, "normals", [&](std::size_t, std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i)
-      normals[i] = frames[i].allFinite() ? quadric_normal(P, i, neighbours.row(i), k, frames[i]) : frames[i];
+      normals[i] = frames[i].allFinite() ? quadric_normal(P, i, neighbours.row(i), neighbours.count(i), frames[i])
+                                         : frames[i];
   });
   return normals;
 }
@@ -155,10 +155,10 @@ std::vector<Vec3f> estimate_normals(const std::vector<Vec3f>& points, const Neig
                 std::to_string(n) + " points");
   std::vector<Vec3f> normals;
   core_detail::assign_large(normals, n, Vec3f(Vec3f::Zero()));
-  const std::size_t k = neighbours.k;
   estimate_detail::for_chunks(n, progress, "normals", [&](std::size_t, std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       const std::uint32_t* row = neighbours.row(i);
+      const std::size_t k = neighbours.count(i);
       normals[i] = estimate_detail::pca_normal_at(points.data(), i, row, k);
       if (method == NormalMethod::quadric && normals[i].allFinite())
         normals[i] = quadric_normal(points.data(), i, row, k, normals[i]);

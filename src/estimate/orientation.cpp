@@ -207,13 +207,35 @@ bool orient_by_visibility(const std::vector<Vec3f>& points, std::vector<Vec3f>& 
   // voted regions next to them instead.
   const std::size_t min_votable = std::max<std::size_t>(20, n / 20000);
   std::vector<int> vote(regions, 0);
+  std::vector<std::vector<estimate_detail::Voter>> voters(regions);
   report(progress, "orientation", 0.3);
 #pragma omp parallel for schedule(dynamic, 1)
   for (std::int64_t r = 0; r < static_cast<std::int64_t>(regions); ++r)
-    if (members[r].size() >= min_votable) vote[r] = estimate_detail::visibility_vote(field, points, normals, members[r], 12);
+    if (members[r].size() >= min_votable)
+      vote[r] = estimate_detail::visibility_vote(field, points, normals, members[r], 12, &voters[r]);
   report(progress, "orientation", 0.7);
   bool any = false;
   for (std::uint32_t r = 0; r < regions; ++r) {
+    // A region whose own points disagree, each by a clear margin, is not one consistent face:
+    // propagation went round a rim it should not have (the end of a wall thinner than the
+    // neighbourhood). Its clear voters then seed their own signs, and the traversal below grows
+    // them cheapest edge first, so their fronts meet at the dearest edges, the creases.
+    bool says_out = false, says_in = false;
+    for (const estimate_detail::Voter& v : voters[r]) {
+      says_out |= v.sign > 0;
+      says_in |= v.sign < 0;
+    }
+    if (says_out && says_in) {
+      for (std::uint32_t i : members[r]) component[i] = kNone;
+      for (const estimate_detail::Voter& v : voters[r]) {
+        if (v.sign == 0) continue;
+        component[v.point] = r;
+        if (v.sign < 0) normals[v.point] = -normals[v.point];
+      }
+      any = true;
+      ++out.mixed_regions;
+      continue;
+    }
     if (vote[r] == 0) {
       for (std::uint32_t i : members[r]) component[i] = kNone;
       continue;

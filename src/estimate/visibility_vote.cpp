@@ -33,7 +33,8 @@ int crossings(const RayField& field, const Vec3d& origin, const Vec3d& direction
 }
 
 int visibility_vote(const RayField& field, const std::vector<Vec3f>& points, const std::vector<Vec3f>& normals,
-                    const std::vector<std::uint32_t>& members, int samples) {
+                    const std::vector<std::uint32_t>& members, int samples, std::vector<Voter>* voters) {
+  if (voters) voters->clear();
   if (members.empty() || samples <= 0) return 0;
   const std::size_t count = std::min<std::size_t>(members.size(), static_cast<std::size_t>(samples));
   // The normal and four directions tilted 25 degrees from it: a single ray can graze or slip
@@ -47,6 +48,7 @@ int visibility_vote(const RayField& field, const std::vector<Vec3f>& points, con
     const Vec3d helper = std::abs(n.x()) < 0.9 ? Vec3d::UnitX() : Vec3d::UnitY();
     const Vec3d e1 = n.cross(helper).normalized(), e2 = n.cross(e1);
     const Vec3d p = points[i].cast<double>();
+    int own = 0;
     for (int r = 0; r < 5; ++r) {
       Vec3d d = n;
       if (r > 0) {
@@ -59,8 +61,10 @@ int visibility_vote(const RayField& field, const std::vector<Vec3f>& points, con
       if (out_even != in_even) {
         ++decisive;
         vote += out_even ? 1 : -1;
+        own += out_even ? 1 : -1;
       }
     }
+    if (voters) voters->push_back(Voter{i, own >= 3 ? 1 : (own <= -3 ? -1 : 0)});
   }
   // A few rays that slip through a hole, or a sheet thinner than the band (where no ray can tell
   // in from out), must not decide a region: a clear majority of at least 4 pairs does.

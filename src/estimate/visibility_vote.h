@@ -22,11 +22,19 @@ struct RayField {
 // starts on; -1 when the march gives up (too many steps).
 int crossings(const RayField& field, const Vec3d& origin, const Vec3d& direction);
 
+// One sampled point's own verdict: +1 its normal points out, -1 in (at least 3 more of its 5 ray
+// pairs said so than the other way), 0 unclear.
+struct Voter {
+  std::uint32_t point = 0;
+  int sign = 0;
+};
+
 // Votes on the sign of a region's normals (`members`, oriented consistently among themselves):
 // > 0 they point out, < 0 in, 0 undecided (an open sheet, a sheet thinner than the band, or a
 // region the rays cannot tell: fewer than 4 pairs of rays more for one side than the other, or
-// the margin below half the pairs that told in from out). Deterministic: up to `samples` members, evenly spread over the list.
+// the margin below half the pairs that told in from out). Deterministic: up to `samples` members,
+// evenly spread over the list; `voters`, when given, receives each sampled point's own verdict.
 int visibility_vote(const RayField& field, const std::vector<Vec3f>& points, const std::vector<Vec3f>& normals,
-                    const std::vector<std::uint32_t>& members, int samples);
+                    const std::vector<std::uint32_t>& members, int samples, std::vector<Voter>* voters = nullptr);
 
 }  // namespace cloudcurves::estimate_detail

@@ -86,7 +86,7 @@ bool same(const CurvatureOptions& a, const CurvatureOptions& b) {
          s.method == t.method && s.lambda == t.lambda && s.mu == t.mu && s.sigma_ratio == t.sigma_ratio &&
          a.fit_normals == b.fit_normals && a.orientation.method == b.orientation.method &&
          a.orientation.viewpoint == b.orientation.viewpoint && a.fit.min_neighbours == b.fit.min_neighbours &&
-         a.fit.min_normal_cos == b.fit.min_normal_cos && a.spacing == b.spacing;
+         a.fit.min_normal_cos == b.fit.min_normal_cos && a.spacing == b.spacing && a.own_sheet == b.own_sheet;
 }
 
 }  // namespace

@@ -51,6 +51,34 @@ def test_same_values_as_the_cli(tmp_path, cli):
     assert np.allclose(est.normals, want.normals, atol=1e-6, equal_nan=True)
 
 
+def plate(n, size=(40.0, 30.0, 1.0), seed=4):
+    """Points uniform by area on the surface of a box centred at 0, and which face each is on."""
+    rng = np.random.default_rng(seed)
+    half = np.asarray(size) / 2
+    area = np.array([size[1] * size[2]] * 2 + [size[0] * size[2]] * 2 + [size[0] * size[1]] * 2)
+    face = rng.choice(6, n, p=area / area.sum())
+    pts = (rng.random((n, 3)) - 0.5) * np.asarray(size)
+    axis, side = face // 2, np.where(face % 2 == 1, 1.0, -1.0)
+    pts[np.arange(n), axis] = side * half[axis]
+    return pts, face
+
+
+def test_a_thin_plate_reads_flat_on_its_own_sheet():
+    # 5 spacings thick: the 30 nearest neighbours reach the far face (sheets.h); with all_sheets
+    # the faces read as bent as creases.
+    pts, face = plate(15000)
+    cloud = cc.Cloud(pts)
+    inner = (face >= 4) & (np.abs(pts[:, 0]) < 17) & (np.abs(pts[:, 1]) < 12)
+    spacing = 0.2
+    own = cc.curvature(cloud)
+    mixed = cc.curvature(cloud, all_sheets=True)
+    bend_own = np.nanmedian(np.abs(own.k1[inner])) * spacing
+    bend_mixed = np.nanmedian(np.abs(mixed.k1[inner])) * spacing
+    assert bend_own < 0.005, bend_own
+    assert bend_mixed > 0.02, bend_mixed
+    assert (np.sign(own.normals[inner, 2]) == np.where(face[inner] == 5, 1, -1)).mean() > 0.999
+
+
 def test_curvature_bad_options(ball):
     with pytest.raises(ValueError, match="neighbours"):
         cc.curvature(ball, neighbours=1)

@@ -1,8 +1,8 @@
 #pragma once
 // Per-point estimation for feature lines (method.md B.1-B.4) in one call: neighbours, PCA normals,
-// angle-criterion selection, smoothing, normals again, orientation, cubic fit. Each stage is also
-// a function of its own (neighbours.h ... cubic_fit.h); estimate_curvature calls exactly those,
-// in this order, so its result equals theirs.
+// the neighbours on the point's own sheet, angle-criterion selection, smoothing, normals again,
+// orientation, cubic fit. Each stage is also a function of its own (neighbours.h ... cubic_fit.h);
+// estimate_curvature calls exactly those, in this order, so its result equals theirs.
 #include <cloudcurves/core/cloud.h>
 #include <cloudcurves/core/progress.h>
 #include <cloudcurves/estimate/cubic_fit.h>
@@ -22,6 +22,9 @@ struct CurvatureOptions {
   int neighbours = 30;              // M of method.md B.1: nearest neighbours for normals and selection;
                                     // >= 3 (the cubic fit needs 3 kept neighbours)
   double select_angle_deg = 35;     // alpha of method.md B.2; 0 keeps all M neighbours
+  bool own_sheet = true;            // keep_own_sheet (sheets.h): the estimates leave out the
+                                    // neighbours on another sheet (the far face of a thin wall);
+                                    // false: all M, as the paper
   SmoothingOptions smoothing;       // method.md B.3: 5 Gaussian iterations, lambda 0.5
   bool adaptive_smoothing = true;   // iterations from the scan's noise (smoothing_for_noise of
                                     // noise_ratio: 0 on a clean scan, 5 on a noisy one) instead of
@@ -57,6 +60,7 @@ struct CurvatureField {
                                  // the cloud's points when smoothing is off)
   double noise_ratio = 0;        // noise_ratio of the cloud (computed with adaptive smoothing)
   int smoothing_iterations = 0;  // the iterations used
+  std::size_t sheet_cuts = 0;    // points whose neighbours on another sheet were left out
   std::size_t components = 0;    // orientation: connected components of the neighbour graph
   std::size_t ambiguous_components = 0;
   StageSeconds seconds;

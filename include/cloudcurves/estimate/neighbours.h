@@ -14,8 +14,12 @@ namespace cloudcurves {
 struct NeighbourIndices {
   std::size_t k = 0;                   // neighbours per row
   std::vector<std::uint32_t> indices;  // size() * k; row i: point i's neighbours, nearest first
+  std::vector<std::uint16_t> own;      // empty, or per row how many of its first entries the
+                                       // estimates use (keep_own_sheet: those on the point's own
+                                       // sheet, nearest first; the others follow them)
   std::size_t size() const { return k == 0 ? 0 : indices.size() / k; }
   const std::uint32_t* row(std::size_t i) const { return indices.data() + i * k; }
+  std::size_t count(std::size_t i) const { return own.empty() ? k : own[i]; }
 };
 
 // The k nearest other points of every point of tree.cloud() (the point itself is left out; a
