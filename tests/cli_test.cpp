@@ -418,7 +418,7 @@ TEST_F(Cli, FeaturesStagesBeyondThePaperCanEachBeSwitchedOff) {
   CliRun r = run_cli("-q features " + path("box.ply") + " -o " + path("all") + " --no-svg");
   ASSERT_EQ(r.code, 0) << r.out;
   r = run_cli("-q features " + path("box.ply") + " -o " + path("none") +
-              " --no-svg --no-place --no-trim --no-split-lands --keep-copies");
+              " --no-svg --no-place --no-trim --no-split-lands --keep-copies --all-sheets");
   ASSERT_EQ(r.code, 0) << r.out;
   const auto read = [&](const char* dir) { return nlohmann::json::parse(std::ifstream(fs::path(path(dir)) / "lines.json")); };
   const nlohmann::json all = read("all"), none = read("none");
@@ -426,6 +426,9 @@ TEST_F(Cli, FeaturesStagesBeyondThePaperCanEachBeSwitchedOff) {
     EXPECT_TRUE(all["parameters"][key].get<bool>()) << key;
     EXPECT_FALSE(none["parameters"][key].get<bool>()) << key;
   }
+  EXPECT_TRUE(all["parameters"]["own_sheet"].get<bool>());
+  EXPECT_FALSE(none["parameters"]["own_sheet"].get<bool>());
+  EXPECT_EQ(none["parameters"]["sheet_cuts"].get<int>(), 0);
   EXPECT_GT(all["parameters"]["duplicate_spacings"].get<double>(), 0);
   EXPECT_EQ(none["parameters"]["duplicate_spacings"].get<double>(), 0);
   EXPECT_EQ(none["report"]["duplicate_lines"].get<int>(), 0);

@@ -30,6 +30,8 @@ std::vector<Polyline> polylines_of(const Cloud& cloud, const FeatureLines& lines
 nlohmann::json parameters_json(const FeatureParameters& p) {
   return {{"cloud", p.cloud},
           {"neighbours", p.neighbours},
+          {"own_sheet", p.own_sheet},
+          {"sheet_cuts", p.sheet_cuts},
           {"select_angle_deg", p.select_angle_deg},
           {"smoothing_iterations", p.smoothing_iterations},
           {"smoothing_adaptive", p.smoothing_adaptive},

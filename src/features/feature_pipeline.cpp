@@ -243,6 +243,8 @@ FeatureParameters FeaturePipeline::parameters(const CurvatureOptions& estimate, 
   const CurvatureField& f = field(estimate);
   FeatureParameters p;
   p.neighbours = estimate.neighbours;
+  p.own_sheet = estimate.own_sheet;
+  p.sheet_cuts = f.sheet_cuts;
   p.select_angle_deg = estimate.select_angle_deg;
   p.smoothing_iterations = f.smoothing_iterations;
   p.smoothing_adaptive = estimate.adaptive_smoothing;

@@ -36,6 +36,8 @@ struct FeatureCleaning {
 struct FeatureParameters {
   std::string cloud;  // the cloud as the caller names it (a path, a file name)
   int neighbours = 0;
+  bool own_sheet = true;       // estimates on the point's own sheet (estimate/sheets.h)
+  std::size_t sheet_cuts = 0;  // points whose neighbours on another sheet were left out
   double select_angle_deg = 0;
   int smoothing_iterations = 0;
   bool smoothing_adaptive = false;
