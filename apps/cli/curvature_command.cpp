@@ -68,6 +68,7 @@ int run_curvature(CurvatureCommandOptions& o, const GlobalOptions& global) {
   std::map<PointStatus, std::size_t> counts;
   for (PointStatus s : field.status) ++counts[s];
   const std::size_t components = field.components, ambiguous = field.ambiguous_components;
+  const std::size_t sheet_cuts = field.sheet_cuts;
   attach(cloud, field);
   field = CurvatureField{};
 
@@ -82,6 +83,8 @@ int run_curvature(CurvatureCommandOptions& o, const GlobalOptions& global) {
     for (const auto& [status, count] : counts) std::fprintf(stderr, " %s %zu", status_name(status), count);
     if (options.orientation.method != OrientationMethod::input_normals)
       std::fprintf(stderr, "; %zu component(s)%s", components, ambiguous ? ", orientation of flat ones by +axis" : "");
+    if (sheet_cuts > 0)
+      std::fprintf(stderr, "; %zu point(s) next to another sheet, fitted without it", sheet_cuts);
     std::fprintf(stderr, "; wrote %s\n", o.out.c_str());
   }
   if (o.estimate.timings)
