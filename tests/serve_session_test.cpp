@@ -208,7 +208,8 @@ TEST(ServeProgress, StagesMapOntoOneFractionThatNeverDecreases) {
   srv::StageProgress e = srv::estimate_progress(), l = srv::lines_progress(srv::kEstimatesShare);
   EXPECT_DOUBLE_EQ(e.value(), 0);
   double last = 0;
-  for (const char* stage : {"preparing", "neighbours", "normals", "selection", "renormals", "orientation", "curvature"}) {
+  for (const char* stage :
+       {"preparing", "neighbours", "normals", "sheets", "selection", "renormals", "orientation", "curvature"}) {
     EXPECT_GT(e(stage, 1), last) << stage;
     last = e.value();
   }

@@ -26,8 +26,9 @@ double StageProgress::operator()(std::string_view stage, double fraction) {
 // Seconds per stage on the 200k-point sample last, 2 busy cores (docs/web.md); only the ratios
 // matter. In the order the library runs them.
 StageProgress estimate_progress(bool with_preparation) {
-  std::vector<StageCost> stages = {{"neighbours", 2.3}, {"normals", 0.3}, {"selection", 3.8},
-                                   {"renormals", 0.5},  {"orientation", 0.8}, {"curvature", 0.4}};
+  std::vector<StageCost> stages = {{"neighbours", 2.3}, {"normals", 0.3},     {"sheets", 0.1},
+                                   {"selection", 3.8},  {"renormals", 0.5},   {"orientation", 0.8},
+                                   {"curvature", 0.4}};
   if (with_preparation) stages.insert(stages.begin(), {"preparing", 3.9});
   return StageProgress(std::move(stages), 0.0, kEstimatesShare);
 }
