@@ -216,23 +216,25 @@ bool orient_by_visibility(const std::vector<Vec3f>& points, std::vector<Vec3f>& 
   report(progress, "orientation", 0.7);
   bool any = false;
   for (std::uint32_t r = 0; r < regions; ++r) {
-    // A region whose own points disagree, each by a clear margin, is not one consistent face:
-    // propagation went round a rim it should not have (the end of a wall thinner than the
-    // neighbourhood). Its clear voters then seed their own signs, and the traversal below grows
-    // them cheapest edge first, so their fronts meet at the dearest edges, the creases.
-    bool says_out = false, says_in = false;
+    // A region whose own points disagree, at least two each way by a clear margin, is not one
+    // consistent face: propagation went round a rim it should not have (the end of a wall
+    // thinner than the neighbourhood), and a majority would turn the minority's part wrong. Its
+    // clear voters then seed their own signs, and the traversal below grows them cheapest edge
+    // first, so their fronts meet at the dearest edges, the creases. (Rays through a hole make
+    // one stray voter, not two; and such regions alone do not stand for a vote: with nothing
+    // voted clearly, an open scan still takes the outward rule.)
+    int says_out = 0, says_in = 0;
     for (const estimate_detail::Voter& v : voters[r]) {
-      says_out |= v.sign > 0;
-      says_in |= v.sign < 0;
+      says_out += v.sign > 0;
+      says_in += v.sign < 0;
     }
-    if (says_out && says_in) {
+    if (says_out >= 2 && says_in >= 2) {
       for (std::uint32_t i : members[r]) component[i] = kNone;
       for (const estimate_detail::Voter& v : voters[r]) {
         if (v.sign == 0) continue;
         component[v.point] = r;
         if (v.sign < 0) normals[v.point] = -normals[v.point];
       }
-      any = true;
       ++out.mixed_regions;
       continue;
     }

@@ -39,8 +39,8 @@ struct OrientationReport {
   std::size_t ambiguous_components = 0; // components whose flux or vote was too close to zero to
                                         // decide (flat or saddle-like open patches): their sign
                                         // makes the mean normal's largest coordinate positive
-  std::size_t mixed_regions = 0;        // visibility: regions whose voters disagreed, each clearly,
-                                        // and were oriented from those voters instead
+  std::size_t mixed_regions = 0;        // visibility: regions whose voters disagreed (two or more
+                                        // each way, each clearly), oriented from those voters
   std::vector<std::uint32_t> component; // per point, 0..components-1; kNone for a NaN normal;
                                         // empty for input_normals
 };
