@@ -92,6 +92,23 @@ TEST(Orientation, EachVoterTellsItsOwnSide) {
   EXPECT_GT(down, 5);
 }
 
+TEST(Orientation, ASphereWithAHoleStillPointsOut) {
+  // Rays from points near the hole leave through it without crossing the cloud and vote the
+  // wrong way; the majority must stand, and a single such voter must not seed a patch of its own.
+  for (double cut : {0.9, 0.5, 0.0}) {
+    Cloud c = sample::sample_sphere(1, sampled(30000, 7));
+    std::vector<Vec3f> kept;
+    for (const Vec3f& p : c.points)
+      if (p.z() < cut) kept.push_back(p);
+    c.points = kept;
+    const Unoriented s(std::move(c));
+    std::vector<Vec3f> n = s.normals;
+    orient_normals(s.points(), n, s.graph);
+    SCOPED_TRACE(cut);
+    EXPECT_EQ(wrong(s, n, [&](std::size_t i) { return s.points()[i]; }), 0u);
+  }
+}
+
 TEST(Orientation, ThinDiscStaysOutwardOnBothFaces) {
   // A 20 x 20 x 1 ellipsoid at a spacing of ~0.09: near its rim (radius of curvature 0.025) the
   // two faces are closer than a neighbourhood, and an edge straight across looks as good as any
