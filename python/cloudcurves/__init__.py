@@ -132,7 +132,8 @@ def curvature(cloud, *, neighbours=30, progress=None, **options):
     Keywords are the CLI's flags: neighbours, angle, smooth_iterations (absent: from the noise),
     smoothing ('gaussian', 'taubin'), lambda_ (or 'lambda'), mu, sigma (the Gaussian width),
     orient ('visibility', 'outward', 'viewpoint', 'input'), viewpoint=(x, y, z), fit_normals
-    ('quadric', 'pca'), all_sheets (every neighbour, also those on a thin wall's far face). Returns a Curvature with .normals .k1 .k2 .d1 .d2 .spacing .status.
+    ('quadric', 'pca'), all_sheets (every neighbour, also those on a thin wall's far face).
+    Returns a Curvature with .normals .k1 .k2 .d1 .d2 .spacing .status.
     """
     return _core._curvature(cloud, neighbours=neighbours, progress=progress, **options)
 

@@ -25,7 +25,8 @@ KeptNeighbours select_neighbours(const std::vector<Vec3f>& points, const std::ve
     estimate_detail::AngleSelector selector(neighbours.k, angle_deg);
     for (std::size_t i = begin; i < end; ++i) {
       float far2 = 0;
-      const std::size_t count = selector.select(points.data(), i, normals[i], neighbours.row(i), neighbours.count(i), far2);
+      const std::size_t count =
+          selector.select(points.data(), i, normals[i], neighbours.row(i), neighbours.count(i), far2);
       builder.add(i, selector.kept(), count, std::sqrt(far2));
     }
   });

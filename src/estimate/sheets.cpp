@@ -18,10 +18,10 @@ constexpr std::size_t kPlaneNeighbours = 10;  // the nearest, for the plane the 
 constexpr std::size_t kHopNeighbour = 6;      // the gap that parts two sheets: its distance
 constexpr std::size_t kMinOwn = 10;           // a sheet with fewer is not cut off (fits need them)
 
-// One point's test; `heights` and `cut` are scratch of k entries. Returns the sheet's count (k
+// One point's test; `heights`, `in_sheet` and `copy` are scratch. Returns the sheet's count (k
 // when nothing is cut) and, when cut, leaves row reordered.
 std::size_t own_sheet(const Vec3f* P, std::size_t i, const Vec3f& normal, std::uint32_t* row, std::size_t k,
-                      std::vector<std::pair<float, std::uint32_t>>& heights, std::vector<std::uint32_t>& cut,
+                      std::vector<std::pair<float, std::uint32_t>>& heights, std::vector<char>& in_sheet,
                       std::vector<std::uint32_t>& copy) {
   const Vec3f p = P[i];
   const float hop = (P[row[kHopNeighbour - 1]] - p).norm();
@@ -49,14 +49,13 @@ std::size_t own_sheet(const Vec3f* P, std::size_t i, const Vec3f& normal, std::u
   const std::size_t own = last - first;
   if (own == k || own < kMinOwn) return k;
   // Reorder: the sheet's neighbours in their nearest-first order, then the others.
-  cut.assign(k, 0);
-  for (std::size_t s = 0; s < k; ++s) cut[heights[s].second] = s < first || s >= last;
+  in_sheet.assign(k, 0);
+  for (std::size_t s = first; s < last; ++s) in_sheet[heights[s].second] = 1;
   copy.assign(row, row + k);
   std::size_t o = 0;
-  for (std::size_t j = 0; j < k; ++j)
-    if (!cut[j]) row[o++] = copy[j];
-  for (std::size_t j = 0; j < k; ++j)
-    if (cut[j]) row[o++] = copy[j];
+  for (char wanted : {1, 0})
+    for (std::size_t j = 0; j < k; ++j)
+      if (in_sheet[j] == wanted) row[o++] = copy[j];
   return own;
 }
 
@@ -74,12 +73,13 @@ std::size_t keep_own_sheet(const std::vector<Vec3f>& points, std::vector<Vec3f>&
   std::vector<std::size_t> cuts(estimate_detail::chunk_count(n), 0);
   estimate_detail::for_chunks(n, progress, "sheets", [&](std::size_t chunk, std::size_t begin, std::size_t end) {
     std::vector<std::pair<float, std::uint32_t>> heights;
-    std::vector<std::uint32_t> cut, copy;
+    std::vector<char> in_sheet;
+    std::vector<std::uint32_t> copy;
     heights.reserve(k);
     for (std::size_t i = begin; i < end; ++i) {
       if (!normals[i].allFinite()) continue;
       std::uint32_t* row = neighbours.indices.data() + i * k;
-      const std::size_t count = own_sheet(points.data(), i, normals[i], row, k, heights, cut, copy);
+      const std::size_t count = own_sheet(points.data(), i, normals[i], row, k, heights, in_sheet, copy);
       if (count == k) continue;
       own[i] = static_cast<std::uint16_t>(count);
       normals[i] = estimate_detail::pca_normal_at(points.data(), i, row, count);
