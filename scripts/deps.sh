@@ -9,7 +9,8 @@ packages=(build-essential cmake g++ clang libclang-rt-14-dev pkg-config
   python3-ezdxf librsvg2-bin  # independent readers the tests check our DXF and SVG with
   libcpp-httplib-dev chromium
   python3-dev python3-venv python3-setuptools python3-wheel python3-pybind11 pybind11-dev  # the Python package
-  python3-numpy python3-pytest)
+  python3-numpy python3-pytest
+  python3-scipy)  # the crease benchmark's tools, which the Python tests check on a box
 command -v node >/dev/null || packages+=(nodejs)
 command -v npm >/dev/null || packages+=(npm)
 missing=()
