@@ -182,6 +182,14 @@ double ray_band(const std::vector<Vec3f>& points, const KeptNeighbours& graph, c
   return 2.0 * static_cast<double>(*mid);
 }
 
+// How many of a region's points vote: first 12, and one per 1000 points of a large region (at
+// most 64); where those disagree at all, one per 200 (at most 256). Propagation over a noisy
+// cloud can run a region across a thin wall's rim and turn a fifth of it the wrong way (CGAL's
+// rotor and spool at 50k points with noise of 0.25% of the diagonal), and 12 voters then hold
+// one or two of that part, too few for the rule below to see it as mixed.
+int first_voters(std::size_t members) { return static_cast<int>(std::clamp<std::size_t>(members / 1000, 12, 64)); }
+int closer_voters(std::size_t members) { return static_cast<int>(std::clamp<std::size_t>(members / 200, 12, 256)); }
+
 // OrientationMethod::visibility: regions that propagation reaches without crossing a crease or a
 // sheet, each voted in or out by rays; the rest oriented from the voted regions. Returns false
 // (nothing changed but the propagation's consistent signs) when no region could be voted.
@@ -210,9 +218,16 @@ bool orient_by_visibility(const std::vector<Vec3f>& points, std::vector<Vec3f>& 
   std::vector<std::vector<estimate_detail::Voter>> voters(regions);
   report(progress, "orientation", 0.3);
 #pragma omp parallel for schedule(dynamic, 1)
-  for (std::int64_t r = 0; r < static_cast<std::int64_t>(regions); ++r)
-    if (members[r].size() >= min_votable)
-      vote[r] = estimate_detail::visibility_vote(field, points, normals, members[r], 12, &voters[r]);
+  for (std::int64_t r = 0; r < static_cast<std::int64_t>(regions); ++r) {
+    if (members[r].size() < min_votable) continue;
+    vote[r] = estimate_detail::visibility_vote(field, points, normals, members[r], first_voters(members[r].size()),
+                                               &voters[r]);
+    const bool split = std::any_of(voters[r].begin(), voters[r].end(), [](const auto& v) { return v.sign > 0; }) &&
+                       std::any_of(voters[r].begin(), voters[r].end(), [](const auto& v) { return v.sign < 0; });
+    const int closer = closer_voters(members[r].size());
+    if (split && closer > static_cast<int>(voters[r].size()))
+      vote[r] = estimate_detail::visibility_vote(field, points, normals, members[r], closer, &voters[r]);
+  }
   report(progress, "orientation", 0.7);
   bool any = false;
   for (std::uint32_t r = 0; r < regions; ++r) {

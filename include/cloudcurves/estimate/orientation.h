@@ -61,8 +61,9 @@ struct OrientationReport {
 // normal per point (a non-finite or zero one leaves that point's sign as it is).
 // visibility: the same traversal, but no edge of cost above 0.26 (about 15 degrees) is taken, so
 // the components are regions bounded by creases and by the gaps of thin sheets; each region of at
-// least max(20, N / 20000) points is voted by 12 of its points, 5 ray pairs each (the normal and
-// four directions 25 degrees off it); a ray is on the surface within twice the median
+// least max(20, N / 20000) points is voted by 12 of its points (one per 1000 of a larger region,
+// at most 64; where those disagree at all, again by one per 200, at most 256), 5 ray pairs each
+// (the normal and four directions 25 degrees off it); a ray is on the surface within twice the median
 // nearest-neighbour distance of a point. Regions the vote cannot decide, and small ones, are then
 // reached from the voted ones by the uncapped traversal; components is then the number of regions
 // that hold points, ambiguous_components those left to the outward rule. `tree` holds the
