@@ -190,6 +190,19 @@ double ray_band(const std::vector<Vec3f>& points, const KeptNeighbours& graph, c
 int first_voters(std::size_t members) { return static_cast<int>(std::clamp<std::size_t>(members / 1000, 12, 64)); }
 int closer_voters(std::size_t members) { return static_cast<int>(std::clamp<std::size_t>(members / 200, 12, 256)); }
 
+// How many voters said out and how many in, each clearly.
+struct Tally {
+  int out = 0, in = 0;
+};
+Tally tally(const std::vector<estimate_detail::Voter>& voters) {
+  Tally t;
+  for (const estimate_detail::Voter& v : voters) {
+    t.out += v.sign > 0;
+    t.in += v.sign < 0;
+  }
+  return t;
+}
+
 // OrientationMethod::visibility: regions that propagation reaches without crossing a crease or a
 // sheet, each voted in or out by rays; the rest oriented from the voted regions. Returns false
 // (nothing changed but the propagation's consistent signs) when no region could be voted.
@@ -222,10 +235,9 @@ bool orient_by_visibility(const std::vector<Vec3f>& points, std::vector<Vec3f>& 
     if (members[r].size() < min_votable) continue;
     vote[r] = estimate_detail::visibility_vote(field, points, normals, members[r], first_voters(members[r].size()),
                                                &voters[r]);
-    const bool split = std::any_of(voters[r].begin(), voters[r].end(), [](const auto& v) { return v.sign > 0; }) &&
-                       std::any_of(voters[r].begin(), voters[r].end(), [](const auto& v) { return v.sign < 0; });
+    const Tally first = tally(voters[r]);
     const int closer = closer_voters(members[r].size());
-    if (split && closer > static_cast<int>(voters[r].size()))
+    if (first.out > 0 && first.in > 0 && closer > static_cast<int>(voters[r].size()))
       vote[r] = estimate_detail::visibility_vote(field, points, normals, members[r], closer, &voters[r]);
   }
   report(progress, "orientation", 0.7);
@@ -238,12 +250,8 @@ bool orient_by_visibility(const std::vector<Vec3f>& points, std::vector<Vec3f>& 
     // first, so their fronts meet at the dearest edges, the creases. (Rays through a hole make
     // one stray voter, not two; and such regions alone do not stand for a vote: with nothing
     // voted clearly, an open scan still takes the outward rule.)
-    int says_out = 0, says_in = 0;
-    for (const estimate_detail::Voter& v : voters[r]) {
-      says_out += v.sign > 0;
-      says_in += v.sign < 0;
-    }
-    if (says_out >= 2 && says_in >= 2) {
+    const Tally says = tally(voters[r]);
+    if (says.out >= 2 && says.in >= 2) {
       for (std::uint32_t i : members[r]) component[i] = kNone;
       for (const estimate_detail::Voter& v : voters[r]) {
         if (v.sign == 0) continue;

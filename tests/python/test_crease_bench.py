@@ -10,6 +10,7 @@ import re
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from conftest import ROOT
@@ -46,17 +47,15 @@ def box_run(tmp_path_factory, cli):
     return {"meshes": meshes, "work": work, "report": report, "run": json.loads(report.read_text())}
 
 
-def test_the_truth_of_a_box_is_its_twelve_edges():
+def test_the_truth_of_a_box_is_its_twelve_edges(tmp_path):
     pytest.importorskip("scipy")
     sys.path.insert(0, str(BENCH))
     import crease_truth
-    import tempfile
 
-    with tempfile.TemporaryDirectory() as d:
-        path = f"{d}/box.off"
-        write_box_off(path)
-        verts, tris, _ = crease_truth.load_off(path)
-        res = crease_truth.find_creases(verts, tris, 30.0)
+    path = tmp_path / "box.off"
+    write_box_off(path)
+    verts, tris, _ = crease_truth.load_off(str(path))
+    res = crease_truth.find_creases(verts, tris, 30.0)
     checks = res["checks"]
     assert checks["closed"] and not checks["flipped"] and checks["inconsistent_edges"] == 0
     assert checks["creases"] == 12 and checks["ridge_creases"] == 12 and checks["valley_creases"] == 0
@@ -72,8 +71,6 @@ def test_a_clean_box_scores_near_one(box_run):
     assert clean["tau0.0025"]["f1"] >= 0.9
     assert clean["ridge_lines"] > 0 and clean["valley_lines"] == 0
     # The pose is random but recorded: a rotation (orthonormal, det +1) and a translation.
-    import numpy as np
-
     rot = np.array(cases[0.0]["rotation"])
     assert np.allclose(rot @ rot.T, np.eye(3), atol=1e-9) and np.linalg.det(rot) == pytest.approx(1.0)
 
