@@ -432,6 +432,17 @@ TEST_F(Cli, FeaturesStagesBeyondThePaperCanEachBeSwitchedOff) {
   EXPECT_GT(all["parameters"]["duplicate_spacings"].get<double>(), 0);
   EXPECT_EQ(none["parameters"]["duplicate_spacings"].get<double>(), 0);
   EXPECT_EQ(none["report"]["duplicate_lines"].get<int>(), 0);
+  // The fold test needs the placement's turns: off with it, and on its own with --keep-flat.
+  EXPECT_GT(all["parameters"]["face_turn_sigmas"].get<double>(), 0);
+  EXPECT_EQ(none["parameters"]["face_turn_sigmas"].get<double>(), 0);
+  r = run_cli("-q features " + path("box.ply") + " -o " + path("flat") + " --no-svg --keep-flat");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json flat = read("flat");
+  EXPECT_EQ(flat["parameters"]["face_turn_sigmas"].get<double>(), 0);
+  EXPECT_TRUE(flat["parameters"]["place_on_crease"].get<bool>());
+  EXPECT_EQ(flat["report"]["flat_lines"].get<int>(), 0);
+  EXPECT_FALSE(flat["report"].contains("face_turn"));
+  EXPECT_TRUE(all["report"].contains("face_turn"));
   // Placed, the lines lie on the edges between the samples; through the samples they lie inside
   // the faces (measured: 0.14 and 0.86 spacings).
   const double spacing = all["report"]["spacing"].get<double>();

@@ -55,7 +55,8 @@ nlohmann::json parameters_json(const FeatureParameters& p) {
           {"place_on_crease", p.place_on_crease},
           {"trim_off_crease", p.trim_off_crease},
           {"split_lands", p.split_lands},
-          {"duplicate_spacings", p.duplicate_spacings}};
+          {"duplicate_spacings", p.duplicate_spacings},
+          {"face_turn_sigmas", p.face_turn_sigmas}};
 }
 
 const char* layer_of(const FeatureLine& line) {
@@ -97,8 +98,14 @@ std::string feature_lines_json(const Cloud& cloud, const FeatureLines& lines, co
                     {"land_splits", r.land_splits},
                     {"trimmed_points", r.trimmed_points},
                     {"duplicate_lines", r.duplicate_lines},
+                    {"flat_lines", r.flat_lines},
                     {"corners", r.corners},
                     {"open_ends", r.open_ends}};
+  if (r.face_turn.samples > 0)
+    root["report"]["face_turn"] = {{"threshold_deg", r.face_turn.threshold_deg},
+                                   {"median_deg", r.face_turn.median_deg},
+                                   {"mad_deg", r.face_turn.mad_deg},
+                                   {"samples", r.face_turn.samples}};
   if (r.automatic_sigma)
     root["report"]["sigma_rule"] = {{"median", r.sigma_choice.median},
                                     {"mad", r.sigma_choice.mad},

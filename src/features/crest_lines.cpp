@@ -163,6 +163,43 @@ double off_surface(const FeatureInput& input, const std::vector<Neighbour>& foun
   return std::sqrt(nearest);
 }
 
+// The planes of place_on_crease on either side of the line through q (direction t, across u):
+// beyond 1.5 spacings, within 2 x suppress_radius across and 2 slices along; from the points
+// whose normals lie within 90 degrees of `sheet`, unless a side then has too few.
+struct SidePlanes {
+  LocalPlane a, b;
+  Vec3d mean_normal_a, mean_normal_b;
+};
+
+bool fit_side_planes(const FeatureInput& input, const KdTree& tree, const Vec3d& q, const Vec3d& t, const Vec3d& u,
+                     const Vec3d& sheet, const CrestOptions& o, double spacing, std::vector<Neighbour>& found,
+                     SidePlanes& out) {
+  tree.radius(q.cast<float>(), static_cast<float>(2 * o.suppress_radius), found);
+  features_detail::SideWindow window;
+  window.q = q;
+  window.t = t;
+  window.u = u;
+  window.gap = 1.5 * spacing;
+  window.width = 2 * o.suppress_radius;
+  window.along = 2 * o.slice;
+  window.sheet = sheet;
+  auto both = [&] {
+    return features_detail::side_plane(input, found, window, 1, out.a, &out.mean_normal_a) &&
+           features_detail::side_plane(input, found, window, -1, out.b, &out.mean_normal_b);
+  };
+  if (both()) return true;
+  window.sheet = Vec3d::Zero();
+  return both();
+}
+
+// The angle in degrees between the two planes, their normals turned to `normal` first, so that
+// a fold of 120 degrees reads 120, not 60.
+float turn_between(const SidePlanes& s, const Vec3d& normal) {
+  const Vec3d &na = s.a.fit.normal, &nb = s.b.fit.normal;
+  const Vec3d a_out = na.dot(normal) < 0 ? Vec3d(-na) : na, b_out = nb.dot(normal) < 0 ? Vec3d(-nb) : nb;
+  return static_cast<float>(std::acos(std::clamp(a_out.dot(b_out), -1.0, 1.0)) * 180 / M_PI);
+}
+
 }  // namespace
 
 std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree, double spacing,
@@ -179,7 +216,7 @@ std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree
   if (off_crease) off_crease->assign(line_points.size(), 0);
   const float half = static_cast<float>(0.5 * o.slice);
   const double min_dihedral_cos = std::cos(10 * M_PI / 180);
-  const double gap = 1.5 * spacing, max_move = 3 * spacing;
+  const double max_move = 3 * spacing;
 #pragma omp parallel if (line_points.size() > 256)
   {
   std::vector<Neighbour> found;
@@ -215,32 +252,13 @@ std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree
     const Vec3d sheet = input.d1[i].cross(input.d2[i]).cast<double>();
     Vec3d q = out[k];
     for (int round = 0; round < 2; ++round) {
-      tree.radius(q.cast<float>(), static_cast<float>(2 * o.suppress_radius), found);
-      features_detail::SideWindow window;
-      window.q = q;
-      window.t = td;
-      window.u = ud;
-      window.gap = gap;
-      window.width = 2 * o.suppress_radius;
-      window.along = 2 * o.slice;
-      window.sheet = sheet;
-      LocalPlane a, b;
-      Vec3d ma, mb;
-      auto both = [&] {
-        return features_detail::side_plane(input, found, window, 1, a, &ma) && features_detail::side_plane(input, found, window, -1, b, &mb);
-      };
-      if (!both()) {
-        window.sheet = Vec3d::Zero();
-        if (!both()) break;
-      }
+      SidePlanes sides;
+      if (!fit_side_planes(input, tree, q, td, ud, sheet, o, spacing, found, sides)) break;
+      const LocalPlane &a = sides.a, &b = sides.b;
+      const Vec3d &ma = sides.mean_normal_a, &mb = sides.mean_normal_b;
       const Vec3d &ca = a.centroid, &na = a.fit.normal, &cb = b.centroid, &nb = b.fit.normal;
       const double c = na.dot(nb);
-      if (turn_deg) {
-        // The planes' normals turned to the point's own normal, so that a fold of 120 degrees
-        // reads 120, not 60.
-        const Vec3d a_out = na.dot(n) < 0 ? Vec3d(-na) : na, b_out = nb.dot(n) < 0 ? Vec3d(-nb) : nb;
-        (*turn_deg)[k] = static_cast<float>(std::acos(std::clamp(a_out.dot(b_out), -1.0, 1.0)) * 180 / M_PI);
-      }
+      if (turn_deg) (*turn_deg)[k] = turn_between(sides, n);
       if (std::abs(c) > min_dihedral_cos) {  // no crease here: a rounded ridge stays as it is
         // Off the crease where both windows hold one face (their points' normals agree) and the
         // two planes are one (less than a spacing apart at q, where a step would part them): a
@@ -266,12 +284,39 @@ std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree
         if (off_crease && round == 0 && x.allFinite()) (*off_crease)[k] = 1;
         break;
       }
-      if (o.max_off_surface > 0 && off_surface(input, found, x, na.cross(nb).normalized(), window.along) > o.max_off_surface)
+      if (o.max_off_surface > 0 && off_surface(input, found, x, na.cross(nb).normalized(), 2 * o.slice) > o.max_off_surface)
         break;  // the planes meet outside the solid or inside it: a chamfer's corner, not a crease
       q = x;
     }
     out[k] = q;
   }
+  }
+  return out;
+}
+
+std::vector<float> turn_across(const FeatureInput& input, const KdTree& tree, double spacing,
+                               const std::vector<std::uint32_t>& at, const CrestOptions& o) {
+  validate(input, "turn_across");
+  validate(o, "turn_across");
+  if (tree.size() != input.size) throw Error("turn_across: the tree is over another cloud");
+  if (!(spacing > 0) || !std::isfinite(spacing)) throw Error("turn_across: spacing must be positive");
+  std::vector<float> out(at.size(), NAN);
+#pragma omp parallel if (at.size() > 256)
+  {
+    std::vector<Neighbour> found;
+#pragma omp for schedule(dynamic, 64)
+    for (std::int64_t kk = 0; kk < static_cast<std::int64_t>(at.size()); ++kk) {
+      const auto k = static_cast<std::size_t>(kk);
+      const std::uint32_t i = at[k];
+      if (i >= input.size) continue;
+      const Vec3f t = line_direction(input, i), u = across_direction(input, i);
+      if (!t.allFinite() || !u.allFinite()) continue;
+      const Vec3d td = t.cast<double>(), ud = u.cast<double>();
+      const Vec3d sheet = input.d1[i].cross(input.d2[i]).cast<double>();
+      SidePlanes sides;
+      if (fit_side_planes(input, tree, input.positions[i].cast<double>(), td, ud, sheet, o, spacing, found, sides))
+        out[k] = turn_between(sides, td.cross(ud).normalized());
+    }
   }
   return out;
 }

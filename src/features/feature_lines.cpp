@@ -227,6 +227,7 @@ void validate(const FeatureLineOptions& o, const char* function) {
   check(o.points_per_control >= 1 && finite(o.points_per_control), "points_per_control", o.points_per_control, "must be >= 1");
   check(o.corner_turn_deg >= 0 && o.corner_turn_deg < 180, "corner_turn_deg", o.corner_turn_deg, "must be in [0, 180) (0: off)");
   check(o.max_off_surface >= 0 && finite(o.max_off_surface), "max_off_surface", o.max_off_surface, "must be >= 0 (0: not tested)");
+  check(o.face_turn_sigmas >= 0 && finite(o.face_turn_sigmas), "face_turn_sigmas", o.face_turn_sigmas, "must be >= 0 (0: not tested)");
   check(o.duplicate_spacings >= 0 && finite(o.duplicate_spacings), "duplicate_spacings", o.duplicate_spacings, "must be >= 0 (0: kept)");
   check(o.corner_straight >= 0 && finite(o.corner_straight), "corner_straight", o.corner_straight, "must be >= 0 (0: not tested)");
   check(o.noise >= 0 && finite(o.noise), "noise", o.noise, "must be >= 0 (0: not denoised)");
@@ -309,6 +310,10 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
     std::sort(all.begin(), all.end());
     all_crests = crest_points(input, signed_strength, all, crest);
   }
+  // What the surface turns by across a line on a face: a line that turns no more is no fold.
+  if (local && o.place_on_crease && o.face_turn_sigmas > 0)
+    rep.face_turn = face_turn(input, tree, spacing, signed_strength, rep.sigma, crest, o.face_turn_sigmas);
+  const auto flat = [&](double turn_deg) { return rep.face_turn.threshold_deg > 0 && turn_deg < rep.face_turn.threshold_deg; };
   for (FeatureType type : {FeatureType::ridge, FeatureType::valley}) {
     const double base = type == FeatureType::ridge ? 0.0 : 0.5;
     auto t0 = std::chrono::steady_clock::now();
@@ -457,6 +462,11 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
       line.junction_ends = c.junction_ends;
       line.mean_curvature = mean_strength(c);
       line.turn_deg = median_turn(all_turn, offset, c.points.size());
+      if (flat(line.turn_deg)) {  // NaN (not measured) compares false: kept
+        ++rep.flat_lines;
+        offset += c.points.size();
+        continue;
+      }
       line.sharp = sharp(line);
       placed_points.emplace_back(all_placed.begin() + static_cast<std::ptrdiff_t>(offset),
                                  all_placed.begin() + static_cast<std::ptrdiff_t>(offset + c.points.size()));

@@ -272,6 +272,7 @@ FeatureParameters FeaturePipeline::parameters(const CurvatureOptions& estimate, 
   p.trim_off_crease = p.place_on_crease && lines.trim_off_crease;
   p.split_lands = local && lines.split_lands;
   p.duplicate_spacings = local ? lines.duplicate_spacings : 0;
+  p.face_turn_sigmas = p.place_on_crease ? lines.face_turn_sigmas : 0;
   return p;
 }
 

@@ -101,7 +101,12 @@ def test_the_local_stages_switched_off_as_keywords(tmp_path, cli, box_cloud):
     assert p["duplicate_spacings"] == 0 and lines.report["duplicate_lines"] == 0
     placed = cc.features(cloud).parameters
     assert placed["place_on_crease"] and placed["trim_off_crease"] and placed["split_lands"]
-    assert placed["duplicate_spacings"] > 0
+    assert placed["duplicate_spacings"] > 0 and placed["face_turn_sigmas"] > 0
+    flat = cc.features(cloud, keep_flat=True)
+    assert flat.parameters["face_turn_sigmas"] == 0 and flat.parameters["place_on_crease"]
+    assert flat.report["flat_lines"] == 0 and "face_turn" not in flat.report
+    run_cli(cli, "features", path, "-o", tmp_path / "flat", "--keep-flat")
+    assert flat.to_json() == (tmp_path / "flat" / "lines.json").read_text()
 
 
 def test_illustration_of_lines_from_elsewhere(box_cloud, box_lines):

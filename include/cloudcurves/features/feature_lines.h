@@ -2,6 +2,7 @@
 // Feature lines for illustration, end to end (method.md B.5-B.8): potential feature points, directional
 // growing, cleaning, closing open ends, sharp edges, junctions, B-spline smoothing.
 #include <cloudcurves/core/progress.h>
+#include <cloudcurves/features/face_turn.h>
 #include <cloudcurves/features/feature_graph.h>
 #include <cloudcurves/features/crest_lines.h>
 #include <cloudcurves/features/facet_stripes.h>
@@ -64,6 +65,10 @@ struct FeatureLineOptions {
   bool trim_off_crease = true;       // local, with placement: free ends that run off the crease
                                      // onto a face are cut back to it, before closing and after
                                      // placement (features/end_trim.h)
+  double face_turn_sigmas = 3;       // local, with placement: a line across which the surface turns
+                                     // (the median of its points' turns) by no more than the faces
+                                     // do, their median turn plus this many robust standard
+                                     // deviations, goes: noise on a face (features/face_turn.h; 0: kept)
   FacetStripeOptions facet_stripes;  // local: the facet edges of a tessellated curved surface go
                                      // (facet_stripes.h); max_turn_deg 0 keeps them
   bool split_lands = true;           // local: a line on a narrow flat between two creases becomes
@@ -116,6 +121,8 @@ struct FeatureLineReport {
   std::size_t trimmed_points = 0;      // line points taken off free ends beside their crease (end_trim.h)
   std::size_t corners = 0;             // corners kept in the lines' B-splines (line_smoothing.h)
   std::size_t duplicate_lines = 0;     // lines left out as copies of a longer one (duplicate_lines.h)
+  FaceTurn face_turn;                  // the faces' turn (face_turn.h; threshold 0: not measured)
+  std::size_t flat_lines = 0;          // lines left out as turning no more than the faces
   std::size_t junctions = 0, continued_junctions = 0;
   double seconds_growing = 0, seconds_cleaning = 0, seconds_modification = 0, seconds_smoothing = 0;
 };

@@ -63,6 +63,7 @@ struct FeatureParameters {
   bool trim_off_crease = true;
   bool split_lands = true;
   double duplicate_spacings = 0;  // 0: copies kept
+  double face_turn_sigmas = 0;    // 0: flat lines kept
 };
 
 class FeaturePipeline {

@@ -1,0 +1,132 @@
+// The fold test of the feature lines (features/face_turn.h): a line across which the surface
+// turns no more than across the cloud's faces goes. Noise on a smooth face draws such lines; a
+// crease, however shallow, folds. End to end through FeaturePipeline.
+#include <cloudcurves/core/error.h>
+#include <cloudcurves/features/feature_pipeline.h>
+#include "support/analytic.h"
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "support/crease_truth.h"
+
+using namespace cloudcurves;
+
+namespace {
+
+struct Extraction {
+  FeatureLines lines;
+  double spacing = 0;
+  Vec3d origin = Vec3d::Zero();
+};
+
+Extraction extract(Cloud cloud, const FeatureLineOptions& options = {}) {
+  Extraction r;
+  const KdTree tree = index_cloud(cloud);
+  FeaturePipeline pipeline(cloud, tree);
+  r.lines = pipeline.extract(CurvatureOptions{}, options);
+  r.spacing = pipeline.spacing();
+  r.origin = cloud.origin;
+  return r;
+}
+
+Cloud with_noise(Cloud cloud, double sigma, std::uint64_t seed) {
+  std::mt19937_64 random(seed);
+  std::normal_distribution<float> normal(0, static_cast<float>(sigma));
+  for (Vec3f& p : cloud.points) p += Vec3f(normal(random), normal(random), normal(random));
+  return cloud;
+}
+
+double sampled_spacing(const Cloud& cloud) {
+  const KdTree tree(cloud);
+  return median_spacing(tree);
+}
+
+// Line length, in spacings, whose segments' middles satisfy `where`.
+template <class Where>
+double length_where(const Extraction& r, Where where) {
+  double length = 0;
+  for (const auto& line : test::polylines(r.lines, r.origin))
+    for (std::size_t k = 1; k < line.size(); ++k)
+      if (where(0.5 * (line[k] + line[k - 1]))) length += (line[k] - line[k - 1]).norm();
+  return length / r.spacing;
+}
+
+}  // namespace
+
+TEST(FaceTurn, NoiseOnACylinderDrawsNoFolds) {
+  // An open cylinder 70 spacings round, noise of one spacing: what the denoising leaves draws
+  // crest lines on the side, as strong as shallow aretes but folding no more than the side does.
+  sample::SampleOptions o;
+  o.points = 100000;
+  o.seed = 5;
+  const Cloud clean = sample::sample_cylinder(10, 30, o);
+  const Cloud noisy = with_noise(clean, sampled_spacing(clean), 17);
+  FeatureLineOptions kept;
+  kept.face_turn_sigmas = 0;
+  const Extraction before = extract(noisy, kept);
+  const Extraction r = extract(noisy);
+  const auto on_side = [&](const Vec3d& p) { return std::abs(p.z()) < 15 - 5 * r.spacing; };
+  const double side_before = length_where(before, on_side), side = length_where(r, on_side);
+  ASSERT_GT(side_before, 60.0);  // the noise lines are there to be removed (measured 99)
+  EXPECT_LT(side, 0.5 * side_before) << side_before;  // measured 27
+  EXPECT_GT(r.lines.report.flat_lines, 0u);
+  EXPECT_EQ(before.lines.report.flat_lines, 0u);
+  // The faces' turn was measured, on many points, and is a few degrees.
+  const FaceTurn& t = r.lines.report.face_turn;
+  EXPECT_GE(t.samples, 500u);  // measured 962: the threshold 14.8 degrees, the median 5.4
+  EXPECT_GT(t.threshold_deg, t.median_deg);
+  EXPECT_LT(t.threshold_deg, 45.0);
+}
+
+TEST(FaceTurn, CleanFlatFacesLeaveEveryEdge) {
+  // A clean box: its faces turn by nothing, so nothing is flat and every line stays.
+  sample::SampleOptions o;
+  o.points = 40000;
+  o.seed = 3;
+  const Cloud box = sample::sample_box(Vec3d(40, 30, 20), o);
+  FeatureLineOptions kept;
+  kept.face_turn_sigmas = 0;
+  const Extraction before = extract(box, kept);
+  const Extraction r = extract(box);
+  EXPECT_EQ(r.lines.report.flat_lines, 0u);
+  EXPECT_EQ(r.lines.lines.size(), before.lines.lines.size());
+  EXPECT_LT(r.lines.report.face_turn.threshold_deg, 1.0);
+}
+
+TEST(FaceTurn, ABoxWithNoiseKeepsItsEdges) {
+  // The same box with noise of a spacing: its faces now turn by a few degrees (the threshold
+  // measured 10.3), and the 12 edges, which turn by 90, all stay.
+  sample::SampleOptions o;
+  o.points = 60000;
+  o.seed = 4;
+  const Vec3d size(40, 30, 20);
+  const Cloud clean = sample::sample_box(size, o);
+  const double spacing = sampled_spacing(clean);
+  const Cloud noisy = with_noise(clean, spacing, 23);
+  FeatureLineOptions kept;
+  kept.face_turn_sigmas = 0;
+  const Extraction before = extract(noisy, kept);
+  const Extraction r = extract(noisy);
+  const auto near_edge = [&](const Vec3d& p) { return sample::box_edge_distance(p, size / 2) < 3 * spacing; };
+  EXPECT_GE(length_where(r, near_edge), 0.98 * length_where(before, near_edge));
+  EXPECT_GT(length_where(r, near_edge), 0.9 * 4 * (size.x() + size.y() + size.z()) / r.spacing);
+  EXPECT_GT(r.lines.report.face_turn.threshold_deg, 1.0);
+}
+
+TEST(FaceTurn, BadSigmasAreRefused) {
+  sample::SampleOptions o;
+  o.points = 5000;
+  const Cloud box = sample::sample_box(Vec3d(4, 3, 2), o);
+  for (double bad : {-1.0, double(NAN), double(INFINITY)}) {
+    FeatureLineOptions options;
+    options.face_turn_sigmas = bad;
+    try {
+      extract(box, options);
+      ADD_FAILURE() << bad;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("face_turn_sigmas"), std::string::npos) << e.what();
+    }
+  }
+}
