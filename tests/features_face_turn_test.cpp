@@ -2,10 +2,12 @@
 // turns no more than across the cloud's faces goes. Noise on a smooth face draws such lines; a
 // crease, however shallow, folds. End to end through FeaturePipeline.
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/features/crest_lines.h>
 #include <cloudcurves/features/feature_pipeline.h>
 #include "support/analytic.h"
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -53,7 +55,74 @@ double length_where(const Extraction& r, Where where) {
   return length / r.spacing;
 }
 
+// Exact principal curvatures and directions of the open cylinder x^2 + y^2 = radius^2 (outward
+// normal, convex: k1 = 1 / radius around the axis, k2 = 0 along it), as a FeatureInput.
+struct CylinderField {
+  std::vector<float> k1, k2, reach;
+  std::vector<Vec3f> d1, d2;
+  FeatureInput input;
+  CylinderField(const Cloud& cloud, double radius, double spacing) {
+    const std::size_t n = cloud.size();
+    k1.assign(n, static_cast<float>(1 / radius));
+    k2.assign(n, 0.f);
+    reach.assign(n, static_cast<float>(3 * spacing));
+    for (const Vec3f& p : cloud.points) {
+      d1.push_back(Vec3f(-p.y(), p.x(), 0).normalized());
+      d2.push_back(Vec3f::UnitZ());
+    }
+    input = {n, cloud.points.data(), k1.data(), k2.data(), d1.data(), d2.data(), reach.data()};
+  }
+};
+
+CrestOptions crest_options(double spacing) {
+  CrestOptions o;
+  o.slice = 2 * spacing;
+  o.suppress_radius = 3 * o.slice;  // the side windows: 1.5 to 12 spacings across
+  o.max_link = 4 * o.slice;
+  return o;
+}
+
 }  // namespace
+
+TEST(FaceTurn, TurnAcrossACylinderIsTheArcBetweenItsWindows) {
+  // Each side plane fits an arc from 1.5 to 12 spacings away, whose normal lies at the arc's
+  // middle: the planes turn by (1.5 + 12) spacings / radius, radians.
+  sample::SampleOptions o;
+  o.points = 40000;
+  o.seed = 8;
+  const double radius = 20;
+  const Cloud cloud = sample::sample_cylinder(radius, 40, o);
+  const double spacing = sampled_spacing(cloud);
+  const CylinderField field(cloud, radius, spacing);
+  const KdTree tree(cloud);
+  std::vector<std::uint32_t> at;
+  for (std::uint32_t i = 0; i < cloud.size(); i += 97)
+    if (std::abs(cloud.points[i].z()) < 10) at.push_back(i);
+  const std::vector<float> turn = turn_across(field.input, tree, spacing, at, crest_options(spacing));
+  std::vector<float> sorted(turn);
+  std::sort(sorted.begin(), sorted.end());
+  ASSERT_TRUE(std::isfinite(sorted.back()));
+  const double expected = 13.5 * spacing / radius * 180 / M_PI;
+  EXPECT_NEAR(sorted[sorted.size() / 2], expected, 0.02 * expected);  // measured 6.38 against 6.42
+  EXPECT_NEAR(sorted[sorted.size() / 10], expected, 0.15 * expected);
+  EXPECT_NEAR(sorted[9 * sorted.size() / 10], expected, 0.15 * expected);
+}
+
+TEST(FaceTurn, TurnAcrossRefusesPointsOutsideTheInput) {
+  sample::SampleOptions o;
+  o.points = 2000;
+  const Cloud cloud = sample::sample_cylinder(5, 10, o);
+  const double spacing = sampled_spacing(cloud);
+  const CylinderField field(cloud, 5, spacing);
+  const KdTree tree(cloud);
+  const std::vector<std::uint32_t> at = {0, static_cast<std::uint32_t>(cloud.size())};
+  try {
+    turn_across(field.input, tree, spacing, at, crest_options(spacing));
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("outside the input"), std::string::npos) << e.what();
+  }
+}
 
 TEST(FaceTurn, NoiseOnACylinderDrawsNoFolds) {
   // An open cylinder 70 spacings round, noise of one spacing: what the denoising leaves draws

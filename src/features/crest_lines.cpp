@@ -300,6 +300,10 @@ std::vector<float> turn_across(const FeatureInput& input, const KdTree& tree, do
   validate(o, "turn_across");
   if (tree.size() != input.size) throw Error("turn_across: the tree is over another cloud");
   if (!(spacing > 0) || !std::isfinite(spacing)) throw Error("turn_across: spacing must be positive");
+  for (std::uint32_t i : at)
+    if (i >= input.size)
+      throw Error("turn_across: point " + std::to_string(i) + " is outside the input (" + std::to_string(input.size) +
+                  " points)");
   std::vector<float> out(at.size(), NAN);
 #pragma omp parallel if (at.size() > 256)
   {
@@ -308,7 +312,6 @@ std::vector<float> turn_across(const FeatureInput& input, const KdTree& tree, do
     for (std::int64_t kk = 0; kk < static_cast<std::int64_t>(at.size()); ++kk) {
       const auto k = static_cast<std::size_t>(kk);
       const std::uint32_t i = at[k];
-      if (i >= input.size) continue;
       const Vec3f t = line_direction(input, i), u = across_direction(input, i);
       if (!t.allFinite() || !u.allFinite()) continue;
       const Vec3d td = t.cast<double>(), ud = u.cast<double>();

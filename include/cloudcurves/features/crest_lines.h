@@ -69,7 +69,8 @@ std::vector<Vec3d> place_on_crease(const FeatureInput& input, const KdTree& tree
 
 // The angle in degrees between the side planes of place_on_crease at each point of `at`, fitted
 // where the point lies, across its own line direction, without moving it: what the placement's
-// turn reads there (NaN where a side has no plane, or the point has no line direction).
+// turn reads there (NaN where a side has no plane, or the point has no line direction). Throws
+// Error for an index outside the input, a tree over another cloud or bad options.
 std::vector<float> turn_across(const FeatureInput& input, const KdTree& tree, double spacing,
                                const std::vector<std::uint32_t>& at, const CrestOptions& options);
 
