@@ -233,7 +233,7 @@ TEST(GearLines, FoundThroughNoiseUpToTwiceTheSpacing) {
           test::densified(test::polylines(lines, noisy.origin, type), step),
           test::densified(test::crease_polylines(creases, type), step), tolerance);
       SCOPED_TRACE(type == 0 ? "ridges" : "valleys");
-      EXPECT_GE(s.recall, 0.65) << s.recall;  // measured 0.76-0.81 (0.75-0.78 when written)
+      EXPECT_GE(s.recall, 0.65) << s.recall;  // measured 0.76-0.82 (0.75-0.78 when written)
       EXPECT_GE(s.precision, 0.65) << s.precision;  // 0.81-0.98 (0.78-0.96)
     }
   }
