@@ -1,6 +1,7 @@
 #include <cloudcurves/estimate/denoise.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/median.h>
 #include <cloudcurves/core/input_order.h>
 
 #include <Eigen/Dense>
@@ -177,9 +178,7 @@ double noise_from_residuals(const KdTree& tree, const std::vector<std::uint32_t>
   if (told.empty()) return 0;
   const auto quartile = told.begin() + static_cast<std::ptrdiff_t>(told.size() / 4);
   std::nth_element(told.begin(), quartile, told.end());
-  const auto mid = dof.begin() + static_cast<std::ptrdiff_t>(dof.size() / 2);
-  std::nth_element(dof.begin(), mid, dof.end());
-  const double v = 2 / (9 * *mid), z = -0.6745;  // z: the standard normal's lower quartile
+  const double v = 2 / (9 * upper_median(dof)), z = -0.6745;  // z: the standard normal's lower quartile
   const double cube = 1 - v + z * std::sqrt(v);
   return *quartile / std::sqrt(cube * cube * cube);
 }

@@ -1,6 +1,7 @@
 #include <cloudcurves/estimate/noise.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/median.h>
 #include <cloudcurves/estimate/normals.h>
 
 #include <Eigen/Dense>
@@ -57,9 +58,7 @@ double noise_ratio(const std::vector<Vec3f>& points, const NeighbourIndices& nei
     const Eigen::VectorXd coef = at.colPivHouseholderQr().solve(bt);
     rms[s] = std::sqrt((at * coef - bt).squaredNorm() / static_cast<double>(rows - 6));
   }
-  const auto mid = rms.begin() + static_cast<std::ptrdiff_t>(rms.size() / 2);
-  std::nth_element(rms.begin(), mid, rms.end());
-  return *mid / spacing;
+  return upper_median(rms) / spacing;
 }
 
 int smoothing_for_noise(double ratio) {

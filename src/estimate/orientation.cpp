@@ -1,6 +1,7 @@
 #include <cloudcurves/estimate/orientation.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/median.h>
 #include <cloudcurves/core/input_order.h>
 
 #include <algorithm>
@@ -177,9 +178,7 @@ double ray_band(const std::vector<Vec3f>& points, const KeptNeighbours& graph, c
     if (graph.count(i) > 0) nearest.push_back((points[graph.row(i)[0]] - points[i]).norm());
   }
   if (nearest.empty()) return 0;
-  const auto mid = nearest.begin() + static_cast<std::ptrdiff_t>(nearest.size() / 2);
-  std::nth_element(nearest.begin(), mid, nearest.end());
-  return 2.0 * static_cast<double>(*mid);
+  return 2.0 * static_cast<double>(upper_median(nearest));
 }
 
 // How many of a region's points vote: first 12, and one per 1000 points of a large region (at

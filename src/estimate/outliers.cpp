@@ -1,6 +1,7 @@
 #include <cloudcurves/estimate/outliers.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/median.h>
 #include <cloudcurves/core/format.h>
 #include <cloudcurves/estimate/normals.h>
 
@@ -80,11 +81,7 @@ Scan scan(const KdTree& tree, std::size_t k) {
   return out;
 }
 
-float median(std::vector<float> v) {
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
+float median(std::vector<float> v) { return upper_median(v); }
 
 std::vector<std::uint8_t> flags(const Scan& s, double spacing, const OutlierOptions& o) {
   const double isolated = o.isolation * static_cast<double>(median(s.kth));

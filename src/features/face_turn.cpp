@@ -1,6 +1,7 @@
 #include <cloudcurves/features/face_turn.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/median.h>
 #include <cloudcurves/core/format.h>
 
 #include <algorithm>
@@ -12,12 +13,6 @@ namespace {
 
 constexpr std::size_t kMaxSamples = 4096;
 constexpr std::size_t kMinSamples = 32;
-
-float median_of(std::vector<float>& v) {
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
 
 }  // namespace
 
@@ -59,9 +54,9 @@ FaceTurn face_turn(const FeatureInput& input, const KdTree& tree, double spacing
     if (std::isfinite(t)) turns.push_back(t);
   out.samples = turns.size();
   if (turns.size() < kMinSamples) return out;
-  const float median = median_of(turns);
+  const float median = upper_median(turns);
   for (float& t : turns) t = std::abs(t - median);
-  const float mad = median_of(turns);
+  const float mad = upper_median(turns);
   out.median_deg = median;
   out.mad_deg = mad;
   out.threshold_deg = median + sigmas * 1.4826 * mad;

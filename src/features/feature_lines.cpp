@@ -5,6 +5,7 @@
 #include <cloudcurves/features/facet_stripes.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/median.h>
 #include <cloudcurves/core/format.h>
 #include <cloudcurves/features/line_closing.h>
 #include <cloudcurves/spline/fit.h>
@@ -178,9 +179,7 @@ double median_turn(const std::vector<float>& turns, std::size_t first, std::size
   for (std::size_t q = first; q < first + count && q < turns.size(); ++q)
     if (std::isfinite(turns[q])) t.push_back(turns[q]);
   if (t.empty()) return NAN;
-  const auto mid = t.begin() + static_cast<std::ptrdiff_t>(t.size() / 2);
-  std::nth_element(t.begin(), mid, t.end());
-  return *mid;
+  return upper_median(t);
 }
 
 // Returns the number of corners kept.

@@ -1,6 +1,7 @@
 #include <cloudcurves/features/feature_points.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/median.h>
 #include <cloudcurves/core/format.h>
 #include <cloudcurves/core/octave_steps.h>
 
@@ -11,12 +12,6 @@
 namespace cloudcurves {
 
 namespace {
-
-double median_of(std::vector<float>& v) {
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return static_cast<double>(*mid);
-}
 
 void check_sigma(double sigma) {
   if (!(sigma > 0) || !std::isfinite(sigma))
@@ -82,7 +77,7 @@ std::vector<float> feature_prominence(const FeatureInput& input, const KdTree& t
       for (const Neighbour& f : found)
         if (f.dist2 >= inner2 && std::isfinite(kappa[f.index])) ring.push_back(kappa[f.index]);
       if (ring.empty()) continue;  // nothing around it to compare with: kappa as it is
-      const float m = static_cast<float>(median_of(ring));
+      const float m = upper_median(ring);
       const float p = k > 0 ? k - std::max(0.f, m) : k - std::min(0.f, m);
       out[i] = (p > 0) == (k > 0) ? p : 0.f;
     }
@@ -106,9 +101,9 @@ SigmaChoice automatic_sigma(const FeatureInput& input, double spacing, const Aut
   }
   if (minor.empty()) throw Error("automatic_sigma: no point has a curvature estimate");
   SigmaChoice c;
-  c.median = median_of(minor);
+  c.median = upper_median(minor);
   for (float& m : minor) m = static_cast<float>(std::abs(m - c.median));
-  c.mad = median_of(minor);
+  c.mad = upper_median(minor);
   c.noise_floor = options.noise_factor * 1.4826 * c.mad;
   c.bend_floor = options.bend / spacing;
   // In octave steps of sigma x spacing (dimensionless, so it still scales with the cloud): the MAD

@@ -1,6 +1,7 @@
 #include <cloudcurves/features/land_split.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/median.h>
 #include <cloudcurves/core/format.h>
 
 #include <Eigen/Dense>
@@ -313,12 +314,8 @@ std::vector<LandLines> split_lands(const FeatureInput& input, const KdTree& tree
         right_turns.push_back(static_cast<float>(tb));
       }
     }
-    const auto median = [](std::vector<float>& v) {
-      std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-      return v[v.size() / 2];
-    };
-    split.left_turn_deg = median(left_turns);
-    split.right_turn_deg = median(right_turns);
+    split.left_turn_deg = upper_median(left_turns);
+    split.right_turn_deg = upper_median(right_turns);
   }
   return out;
 }

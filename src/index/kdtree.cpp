@@ -1,6 +1,7 @@
 #include <cloudcurves/index/kdtree.h>
 
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/median.h>
 #include <cloudcurves/core/input_order.h>
 #include <cloudcurves/core/format.h>
 
@@ -263,9 +264,7 @@ double median_spacing(const KdTree& tree, std::size_t max_samples) {
   std::vector<double> nearest = distinct_nearest(tree, max_samples, "median_spacing");
   nearest.erase(std::remove(nearest.begin(), nearest.end(), -1.0), nearest.end());
   if (nearest.empty()) return 0.0;
-  const auto mid = nearest.begin() + static_cast<std::ptrdiff_t>(nearest.size() / 2);
-  std::nth_element(nearest.begin(), mid, nearest.end());
-  return *mid;
+  return upper_median(nearest);
 }
 
 }  // namespace cloudcurves
