@@ -443,6 +443,13 @@ TEST_F(Cli, FeaturesStagesBeyondThePaperCanEachBeSwitchedOff) {
   EXPECT_EQ(flat["report"]["flat_lines"].get<int>(), 0);
   EXPECT_FALSE(flat["report"].contains("face_turn"));
   EXPECT_TRUE(all["report"].contains("face_turn"));
+  // The open-border test: on by default, off with --keep-borders.
+  EXPECT_TRUE(all["parameters"]["drop_open_borders"].get<bool>());
+  r = run_cli("-q features " + path("box.ply") + " -o " + path("borders") + " --no-svg --keep-borders");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const nlohmann::json borders = read("borders");
+  EXPECT_FALSE(borders["parameters"]["drop_open_borders"].get<bool>());
+  EXPECT_EQ(borders["report"]["border_lines"].get<int>(), 0);
   // Placed, the lines lie on the edges between the samples; through the samples they lie inside
   // the faces (measured: 0.14 and 0.86 spacings).
   const double spacing = all["report"]["spacing"].get<double>();

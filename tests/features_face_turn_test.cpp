@@ -11,49 +11,16 @@
 #include <cmath>
 #include <random>
 
-#include "support/crease_truth.h"
+#include "support/feature_extraction.h"
 
 using namespace cloudcurves;
+using test::extract;
+using test::Extraction;
+using test::length_where;
+using test::sampled_spacing;
+using test::with_noise;
 
 namespace {
-
-struct Extraction {
-  FeatureLines lines;
-  double spacing = 0;
-  Vec3d origin = Vec3d::Zero();
-};
-
-Extraction extract(Cloud cloud, const FeatureLineOptions& options = {}) {
-  Extraction r;
-  const KdTree tree = index_cloud(cloud);
-  FeaturePipeline pipeline(cloud, tree);
-  r.lines = pipeline.extract(CurvatureOptions{}, options);
-  r.spacing = pipeline.spacing();
-  r.origin = cloud.origin;
-  return r;
-}
-
-Cloud with_noise(Cloud cloud, double sigma, std::uint64_t seed) {
-  std::mt19937_64 random(seed);
-  std::normal_distribution<float> normal(0, static_cast<float>(sigma));
-  for (Vec3f& p : cloud.points) p += Vec3f(normal(random), normal(random), normal(random));
-  return cloud;
-}
-
-double sampled_spacing(const Cloud& cloud) {
-  const KdTree tree(cloud);
-  return median_spacing(tree);
-}
-
-// Line length, in spacings, whose segments' middles satisfy `where`.
-template <class Where>
-double length_where(const Extraction& r, Where where) {
-  double length = 0;
-  for (const auto& line : test::polylines(r.lines, r.origin))
-    for (std::size_t k = 1; k < line.size(); ++k)
-      if (where(0.5 * (line[k] + line[k - 1]))) length += (line[k] - line[k - 1]).norm();
-  return length / r.spacing;
-}
 
 // Exact principal curvatures and directions of the open cylinder x^2 + y^2 = radius^2 (outward
 // normal, convex: k1 = 1 / radius around the axis, k2 = 0 along it), as a FeatureInput.

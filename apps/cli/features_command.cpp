@@ -31,7 +31,7 @@ struct FeaturesCommandOptions {
   FeatureLineOptions lines;
   std::string junctions = to_string(FeatureLineOptions{}.junctions);
   bool no_close = false;
-  bool no_place = false, no_trim = false, no_split_lands = false, keep_copies = false, keep_flat = false;
+  bool no_place = false, no_trim = false, no_split_lands = false, keep_copies = false, keep_flat = false, keep_borders = false;
   bool keep_outliers = false;
   bool no_denoise = false;
   double noise = 0;  // 0: measured
@@ -91,6 +91,7 @@ int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
   lines.split_lands = !o.no_split_lands;
   if (o.keep_copies) lines.duplicate_spacings = 0;
   if (o.keep_flat) lines.face_turn_sigmas = 0;
+  if (o.keep_borders) lines.drop_open_borders = false;
   lines.prominence = o.strength == "prominence";
   lines.ring.inner_spacings = o.ring.at(0);
   lines.ring.outer_spacings = o.ring.at(1);
@@ -248,6 +249,8 @@ Command add_features_command(CLI::App& app, const GlobalOptions& global) {
                 "--axes local: keep a line that runs within a spacing of a longer line of its type (a crease drawn twice)");
   sub->add_flag("--keep-flat", o->keep_flat,
                 "--axes local: keep a line across which the surface turns no more than across its faces (noise on a face)");
+  sub->add_flag("--keep-borders", o->keep_borders,
+                "--axes local: keep a line along the border of an open scan (surface on one side of it only)");
   sub->add_option("--junctions", o->junctions,
                   "continue: lines that continue each other through a junction stay one smooth line (the scar "
                   "removed last); split: every junction ends every branch (method.md B.8 as written)")

@@ -40,8 +40,10 @@ PLACEMENT_TAU = 0.005
 # Files
 
 
-def read_ply_points(path):
-    """x y z of a PLY's vertex element (ascii or binary, any scalar types); lists unsupported."""
+def read_ply_points(path, columns="xyz"):
+    """The named columns (x y z) of a PLY's vertex element (ascii or binary, any scalar types);
+    lists unsupported. columns: a string of one-letter names, or a list of names."""
+    columns = list(columns)
     types = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "i2", "int16": "i2",
              "ushort": "u2", "uint16": "u2", "int": "i4", "int32": "i4", "uint": "u4", "uint32": "u4",
              "float": "f4", "float32": "f4", "double": "f8", "float64": "f8"}
@@ -72,11 +74,11 @@ def read_ply_points(path):
         if fmt == "ascii":
             data = np.loadtxt(f, max_rows=count, ndmin=2)
             names = [p[0] for p in props]
-            return data[:, [names.index(c) for c in "xyz"]].astype(np.float64)
+            return data[:, [names.index(c) for c in columns]].astype(np.float64)
         endian = "<" if fmt == "binary_little_endian" else ">"
         dtype = np.dtype([(n, endian + t) for n, t in props])
         data = np.frombuffer(f.read(dtype.itemsize * count), dtype=dtype, count=count)
-        return np.stack([data[c].astype(np.float64) for c in "xyz"], axis=1)
+        return np.stack([data[c].astype(np.float64) for c in columns], axis=1)
 
 
 def write_ply_double(path, pts):
@@ -250,7 +252,11 @@ def run_case(c):
     rng_noise = np.random.default_rng(case_seed(c["seed"], part, n, noise, "noise"))
     rng_pose = np.random.default_rng(case_seed(c["seed"], part, n, "pose"))
 
-    pts = read_ply_points(c["raw"])
+    if c["facing"] is not None:  # a one-sided scan: the points on the faces that face the view
+        raw = read_ply_points(c["raw"], ["x", "y", "z", "face"])
+        pts = raw[c["facing"][raw[:, 3].astype(np.int64)], :3]
+    else:
+        pts = read_ply_points(c["raw"])
     # The sampling density's spacing, before noise (noise spreads the points and lengthens the
     # nearest-neighbour distances of the cloud the methods see, which is the placement unit).
     sampling_spacing = float(np.median(cKDTree(pts).query(pts, k=2)[0][:, 1]))
@@ -279,6 +285,7 @@ def run_case(c):
     truth_valley = SegmentSet(ta[~convex], tb[~convex], step)
 
     rec = {"part": part, "density": n, "noise": noise, "seed": c["sample_seed"], "points": int(len(pts)),
+           "view": c["view"],
            "diagonal": diag, "spacing": spacing, "spacing_per_diag": spacing / diag,
            "sampling_spacing": sampling_spacing,
            "rotation": rot.tolist(), "translation": t.tolist(),
@@ -447,6 +454,9 @@ def main(argv=None):
     ap.add_argument("--jobs", type=int, default=1, help="cases run at once (timings are then shared)")
     ap.add_argument("--json", help="write all results here")
     ap.add_argument("--mesh-dir", help="folder of the .off meshes (default: from scripts/cgal_data.sh)")
+    ap.add_argument("--view", action="store_true",
+                    help="one-sided scans: only the faces that face a random direction per part (their normal "
+                         "within 84 degrees of it), and only the creases between two such faces")
     ap.add_argument("--from-json", metavar="FILE", help="only print the tables of an earlier run's --json")
     args = ap.parse_args(argv)
     if args.from_json:
@@ -491,6 +501,21 @@ def main(argv=None):
         verts, tris, _ = crease_truth.load_off(path)
         res = crease_truth.find_creases(verts, tris, args.angle)
         lo, hi = res["vertices"].min(0), res["vertices"].max(0)
+        facing, view = None, None
+        if args.view:
+            # What a scanner sees from one side (occlusion aside): the faces turned towards it, whose
+            # edges then end in open borders; the creases between two of them are the truth.
+            view = np.random.default_rng(case_seed(args.seed, p, "view")).normal(size=3)
+            view /= np.linalg.norm(view)
+            t = np.asarray(tris, np.int64)
+            normals = np.cross(verts[t[:, 1]] - verts[t[:, 0]], verts[t[:, 2]] - verts[t[:, 0]])
+            length = np.linalg.norm(normals, axis=1)
+            if res["checks"]["flipped"]:
+                normals = -normals
+            facing = length > 0
+            facing[facing] = (normals[facing] @ view) / length[facing] > 0.1
+            seen = facing[res["faces"]].all(axis=1)
+            res["segments"], res["convex"] = res["segments"][seen], res["convex"][seen]
         truth = {"segments": res["segments"], "convex": res["convex"], "diagonal": float(np.linalg.norm(hi - lo)),
                  "centre": (lo + hi) / 2}
         meshes[p] = res["checks"]
@@ -516,7 +541,8 @@ def main(argv=None):
                 "cloudcurves sample mesh")
             for nz in noises:
                 cases.append({"part": p, "density": n, "noise": nz, "seed": args.seed, "sample_seed": sseed,
-                              "raw": raw, "truth": truth, "cloudcurves": cc,
+                              "raw": raw, "truth": truth, "cloudcurves": cc, "facing": facing,
+                              "view": None if view is None else view.tolist(),
                               "vcm": vcm if (vcm and (args.vcm_max_points <= 0 or n <= args.vcm_max_points)) else None,
                               "vcm_args": shlex.split(args.vcm_args), "features_args": shlex.split(args.features_args),
                               "keep": args.keep, "dir": os.path.join(work, f"{p}-{n}-{nz:g}")})
@@ -544,7 +570,7 @@ def main(argv=None):
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"cloudcurves": cc, "vcm": vcm, "vcm_args": args.vcm_args, "features_args": args.features_args,
-                       "parts": parts, "densities": densities, "noise": noises, "seed": args.seed,
+                       "parts": parts, "densities": densities, "noise": noises, "seed": args.seed, "view": args.view,
                        "angle_deg": args.angle, "taus": list(TAUS), "placement_tau": PLACEMENT_TAU,
                        "meshes": meshes, "total_seconds": total, "cases": records}, f, indent=1)
     return 0

@@ -67,7 +67,8 @@ def signed_volume(verts, tris):
 
 
 def find_creases(verts, tris, angle_deg=30.0):
-    """Returns a dict: 'segments' (C,2,3), 'convex' (C,) bool, and the mesh checks.
+    """Returns a dict: 'segments' (C,2,3), 'convex' (C,) bool, 'faces' (C,2) (the input triangles on
+    either side), and the mesh checks.
 
     Orientation: flipped when the signed volume is negative (so normals point outward for a
     closed, consistently oriented mesh). Edges traversed in the same direction by both faces
@@ -77,6 +78,7 @@ def find_creases(verts, tris, angle_deg=30.0):
     # Degenerate triangles (repeated index) carry no edge information.
     ok = (tris[:, 0] != tris[:, 1]) & (tris[:, 1] != tris[:, 2]) & (tris[:, 0] != tris[:, 2])
     tris = tris[ok]
+    original = np.flatnonzero(ok)  # index in the input of each kept triangle
     vol = signed_volume(verts, tris)
     flipped = vol < 0
     if flipped:
@@ -119,6 +121,7 @@ def find_creases(verts, tris, angle_deg=30.0):
     return {
         "segments": segs,
         "convex": convex[sel],
+        "faces": np.stack([original[f1[sel]], original[f2[sel]]], axis=1),  # input triangles of each crease
         "angle_deg": np.degrees(np.arccos(cosang[sel])),
         "vertices": verts,
         "triangles": tris,

@@ -143,9 +143,9 @@ def features(cloud, *, progress=None, **options):
 
     Keywords are the CLI's flags with underscores: sigma, bend, strength, ring=(inner, outer), axes,
     keep_outliers, no_denoise, noise, slice, min_line, min_branch, sharp, sharp_turn, no_close, junctions,
-    no_place, no_trim, no_split_lands, keep_copies, keep_flat (the local mode's stages beyond the paper), the
-    estimation flags of curvature() (smooth_sigma for the Gaussian width) and the drawing flags
-    style, views, no_align, unit, scale (the defaults of illustration() for these lines). Returns
+    no_place, no_trim, no_split_lands, keep_copies, keep_flat, keep_borders (the local mode's stages beyond
+    the paper), the estimation flags of curvature() (smooth_sigma for the Gaussian width) and the drawing
+    flags style, views, no_align, unit, scale (the defaults of illustration() for these lines). Returns
     FeatureLines: a sequence of FeatureLine (.type 'ridge' | 'valley', .sharp, .points (K, 3)
     world coordinates, .spline), with .report, .parameters and .to_json() (lines.json's text).
     """

@@ -94,6 +94,7 @@ PyFeatureLines features(const CloudHandle& held, const py::kwargs& kwargs) {
   std::vector<double> ring = {6, 12};
   bool no_close = false, keep_outliers = false, no_denoise = false;
   bool no_place = false, no_trim = false, no_split_lands = false, keep_copies = false, keep_flat = false;
+  bool keep_borders = false;
   double noise = 0;
   o.take("sigma", lines.sigma);
   o.take("bend", lines.automatic.bend);
@@ -114,6 +115,7 @@ PyFeatureLines features(const CloudHandle& held, const py::kwargs& kwargs) {
   o.take("no_split_lands", no_split_lands);
   o.take("keep_copies", keep_copies);
   o.take("keep_flat", keep_flat);
+  o.take("keep_borders", keep_borders);
   o.take("junctions", junctions);
   DrawingFlags drawing;
   drawing.take(o);
@@ -147,6 +149,7 @@ PyFeatureLines features(const CloudHandle& held, const py::kwargs& kwargs) {
   lines.split_lands = !no_split_lands;
   if (keep_copies) lines.duplicate_spacings = 0;
   if (keep_flat) lines.face_turn_sigmas = 0;
+  if (keep_borders) lines.drop_open_borders = false;
   lines.prominence = strength == "prominence";
   lines.ring.inner_spacings = ring[0];
   lines.ring.outer_spacings = ring[1];

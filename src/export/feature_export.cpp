@@ -56,7 +56,8 @@ nlohmann::json parameters_json(const FeatureParameters& p) {
           {"trim_off_crease", p.trim_off_crease},
           {"split_lands", p.split_lands},
           {"duplicate_spacings", p.duplicate_spacings},
-          {"face_turn_sigmas", p.face_turn_sigmas}};
+          {"face_turn_sigmas", p.face_turn_sigmas},
+          {"drop_open_borders", p.drop_open_borders}};
 }
 
 const char* layer_of(const FeatureLine& line) {
@@ -95,6 +96,7 @@ std::string feature_lines_json(const Cloud& cloud, const FeatureLines& lines, co
                     {"continued_junctions", r.continued_junctions},
                     {"closed_ends", r.closed_ends},
                     {"facet_stripes", r.facet_stripes},
+                    {"border_lines", r.border_lines},
                     {"land_splits", r.land_splits},
                     {"trimmed_points", r.trimmed_points},
                     {"duplicate_lines", r.duplicate_lines},

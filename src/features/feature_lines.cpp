@@ -19,6 +19,7 @@
 #include "duplicate_lines.h"
 #include "end_trim.h"
 #include "line_smoothing.h"
+#include "open_border.h"
 
 namespace cloudcurves {
 
@@ -380,6 +381,23 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
           ++kept;
         }
       rep.facet_stripes += chains.size() - kept;
+      chains.resize(kept);
+    }
+    // Lines along the border of an open scan: surface on one side of most of their points.
+    if (local && o.drop_open_borders && !chains.empty()) {
+      std::vector<std::uint32_t> at;
+      for (const Chain& c : chains) at.insert(at.end(), c.points.begin(), c.points.end());
+      const std::vector<std::uint8_t> border = features_detail::at_open_border(input, tree, spacing, at, crest);
+      std::size_t kept = 0, offset = 0;
+      for (std::size_t c = 0; c < chains.size(); ++c) {
+        std::size_t count = 0;
+        for (std::size_t k = 0; k < chains[c].points.size(); ++k) count += border[offset + k];
+        offset += chains[c].points.size();
+        if (2 * count >= chains[c].points.size()) continue;
+        if (kept != c) chains[kept] = std::move(chains[c]);
+        ++kept;
+      }
+      rep.border_lines += chains.size() - kept;
       chains.resize(kept);
     }
     // Lines on a narrow flat between two creases: the two creases' lines instead (their points

@@ -273,6 +273,7 @@ FeatureParameters FeaturePipeline::parameters(const CurvatureOptions& estimate, 
   p.split_lands = local && lines.split_lands;
   p.duplicate_spacings = local ? lines.duplicate_spacings : 0;
   p.face_turn_sigmas = p.place_on_crease ? lines.face_turn_sigmas : 0;
+  p.drop_open_borders = local && lines.drop_open_borders;
   return p;
 }
 

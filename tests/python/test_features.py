@@ -107,6 +107,11 @@ def test_the_local_stages_switched_off_as_keywords(tmp_path, cli, box_cloud):
     assert flat.report["flat_lines"] == 0 and "face_turn" not in flat.report
     run_cli(cli, "features", path, "-o", tmp_path / "flat", "--keep-flat")
     assert flat.to_json() == (tmp_path / "flat" / "lines.json").read_text()
+    assert placed["drop_open_borders"]
+    borders = cc.features(cloud, keep_borders=True)
+    assert not borders.parameters["drop_open_borders"] and borders.report["border_lines"] == 0
+    run_cli(cli, "features", path, "-o", tmp_path / "borders", "--keep-borders")
+    assert borders.to_json() == (tmp_path / "borders" / "lines.json").read_text()
 
 
 def test_illustration_of_lines_from_elsewhere(box_cloud, box_lines):

@@ -69,6 +69,9 @@ struct FeatureLineOptions {
                                      // (the median of its points' turns) by no more than the faces
                                      // do, their median turn plus this many robust standard
                                      // deviations, goes: noise on a face (features/face_turn.h; 0: kept)
+  bool drop_open_borders = true;     // local: a line along the border of an open scan goes: on one
+                                     // side of most of its points no surface, on the other one
+                                     // face (features/open_border.h)
   FacetStripeOptions facet_stripes;  // local: the facet edges of a tessellated curved surface go
                                      // (facet_stripes.h); max_turn_deg 0 keeps them
   bool split_lands = true;           // local: a line on a narrow flat between two creases becomes
@@ -117,6 +120,7 @@ struct FeatureLineReport {
   std::size_t ridge_crests = 0, valley_crests = 0;  // local growing: the crest points linked
   std::size_t closed_ends = 0, open_ends = 0;  // method.md B.7.1 results
   std::size_t facet_stripes = 0;       // lines left out as facet edges (facet_stripes.h)
+  std::size_t border_lines = 0;        // lines left out as the border of an open scan (open_border.h)
   std::size_t land_splits = 0;         // lines replaced by the two creases beside them (land_split.h)
   std::size_t trimmed_points = 0;      // line points taken off free ends beside their crease (end_trim.h)
   std::size_t corners = 0;             // corners kept in the lines' B-splines (line_smoothing.h)

@@ -64,6 +64,7 @@ struct FeatureParameters {
   bool split_lands = true;
   double duplicate_spacings = 0;  // 0: copies kept
   double face_turn_sigmas = 0;    // 0: flat lines kept
+  bool drop_open_borders = true;
 };
 
 class FeaturePipeline {
