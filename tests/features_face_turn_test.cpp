@@ -41,14 +41,6 @@ struct CylinderField {
   }
 };
 
-CrestOptions crest_options(double spacing) {
-  CrestOptions o;
-  o.slice = 2 * spacing;
-  o.suppress_radius = 3 * o.slice;  // the side windows: 1.5 to 12 spacings across
-  o.max_link = 4 * o.slice;
-  return o;
-}
-
 }  // namespace
 
 TEST(FaceTurn, TurnAcrossACylinderIsTheArcBetweenItsWindows) {
@@ -65,7 +57,7 @@ TEST(FaceTurn, TurnAcrossACylinderIsTheArcBetweenItsWindows) {
   std::vector<std::uint32_t> at;
   for (std::uint32_t i = 0; i < cloud.size(); i += 97)
     if (std::abs(cloud.points[i].z()) < 10) at.push_back(i);
-  const std::vector<float> turn = turn_across(field.input, tree, spacing, at, crest_options(spacing));
+  const std::vector<float> turn = turn_across(field.input, tree, spacing, at, test::crease_options(spacing));
   std::vector<float> sorted(turn);
   std::sort(sorted.begin(), sorted.end());
   ASSERT_TRUE(std::isfinite(sorted.back()));
@@ -84,7 +76,7 @@ TEST(FaceTurn, TurnAcrossRefusesPointsOutsideTheInput) {
   const KdTree tree(cloud);
   const std::vector<std::uint32_t> at = {0, static_cast<std::uint32_t>(cloud.size())};
   try {
-    turn_across(field.input, tree, spacing, at, crest_options(spacing));
+    turn_across(field.input, tree, spacing, at, test::crease_options(spacing));
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("outside the input"), std::string::npos) << e.what();

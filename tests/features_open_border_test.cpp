@@ -24,7 +24,10 @@ namespace {
 
 // Points with exact normals, as a FeatureInput whose line runs along y at every point: d2 = y
 // (the line), d1 = y x normal (across), so that d1 x d2 is the normal.
-struct Field {
+struct Field {  // moves keep the vectors' buffers, so `input` stays valid; copies would not
+  Field() = default;
+  Field(const Field&) = delete;
+  Field(Field&&) = default;
   Cloud cloud;
   std::vector<float> k1, k2, reach;
   std::vector<Vec3f> d1, d2;
@@ -43,14 +46,6 @@ struct Field {
   }
 };
 
-CrestOptions crest_options(double spacing) {
-  CrestOptions o;
-  o.slice = 2 * spacing;
-  o.suppress_radius = 3 * o.slice;  // the side windows: 1.5 to 12 spacings across
-  o.max_link = 4 * o.slice;
-  return o;
-}
-
 // A half-plane face x <= 0 at angle `tilt` about the y axis, from its border (x = 0) on: the
 // point at distance s from the border is (-s cos tilt, y, s sin tilt), its normal
 // (sin tilt, 0, cos tilt) times `side`. Random, about one point per square spacing.
@@ -65,6 +60,19 @@ void add_face(Field& f, double tilt, double side, double spacing, std::uint64_t 
 }
 
 // The points of `f` within half a spacing of the y axis (the border or rim), |y| < 5 spacings.
+// Rim points along the y axis, 0.9 spacings apart, with the given normal.
+void add_rim(Field& f, const Vec3f& normal, double spacing) {
+  for (int k = -5; k <= 5; ++k) f.add(Vec3f(0, static_cast<float>(k * 0.9 * spacing), 0), normal);
+}
+
+// The flat half-plane z = 0, x <= 0, its normal z.
+Field half_plane(double spacing) {
+  Field f;
+  add_face(f, 0, 1, spacing, 3);
+  f.finish(spacing);
+  return f;
+}
+
 std::vector<std::uint32_t> at_rim(const Field& f, double spacing) {
   std::vector<std::uint32_t> out;
   for (std::uint32_t i = 0; i < f.cloud.size(); ++i) {
@@ -77,7 +85,8 @@ std::vector<std::uint32_t> at_rim(const Field& f, double spacing) {
 std::size_t count_open(const Field& f, const std::vector<std::uint32_t>& at, double spacing) {
   const KdTree tree(f.cloud);
   std::size_t open = 0;
-  for (std::uint8_t b : features_detail::at_open_border(f.input, tree, spacing, at, crest_options(spacing))) open += b;
+  const CrestOptions o = test::crease_options(spacing);
+  for (std::uint8_t b : features_detail::at_open_border(f.input, tree, spacing, at, o)) open += b;
   return open;
 }
 
@@ -85,9 +94,7 @@ std::size_t count_open(const Field& f, const std::vector<std::uint32_t>& at, dou
 
 TEST(AtOpenBorder, AHalfPlaneEndsAndItsMiddleDoesNot) {
   const double spacing = 1;
-  Field f;
-  add_face(f, 0, 1, spacing, 3);
-  f.finish(spacing);
+  Field f = half_plane(spacing);
   const std::vector<std::uint32_t> rim = at_rim(f, spacing);
   ASSERT_GE(rim.size(), 3u);
   EXPECT_EQ(count_open(f, rim, spacing), rim.size());
@@ -106,7 +113,7 @@ TEST(AtOpenBorder, AThinWedgesRimIsNotABorder) {
   Field wedge;
   add_face(wedge, half, 1, spacing, 5);
   add_face(wedge, -half, -1, spacing, 6);
-  for (int k = -5; k <= 5; ++k) wedge.add(Vec3f(0, static_cast<float>(k) * 0.9f, 0), Vec3f::UnitZ());
+  add_rim(wedge, Vec3f::UnitZ(), spacing);
   wedge.finish(spacing);
   const std::vector<std::uint32_t> rim = at_rim(wedge, spacing);
   ASSERT_GE(rim.size(), 11u);
@@ -114,7 +121,7 @@ TEST(AtOpenBorder, AThinWedgesRimIsNotABorder) {
   // One of its faces alone, the same rim normal: a border.
   Field face;
   add_face(face, half, 1, spacing, 5);
-  for (int k = -5; k <= 5; ++k) face.add(Vec3f(0, static_cast<float>(k) * 0.9f, 0), Vec3f::UnitZ());
+  add_rim(face, Vec3f::UnitZ(), spacing);
   face.finish(spacing);
   const std::vector<std::uint32_t> face_rim = at_rim(face, spacing);
   EXPECT_EQ(count_open(face, face_rim, spacing), face_rim.size());
@@ -124,9 +131,7 @@ TEST(AtOpenBorder, ACreasePointBesideABorderIsNot) {
   // The half-plane's rim points leaning by 45 degrees, as the normals of a right-angled crease's
   // points do where a strip of the face beyond it is scanned but too narrow for a window.
   const double spacing = 1;
-  Field f;
-  add_face(f, 0, 1, spacing, 3);
-  f.finish(spacing);
+  Field f = half_plane(spacing);
   const std::vector<std::uint32_t> rim = at_rim(f, spacing);
   ASSERT_GE(rim.size(), 3u);
   const Vec3f leaning = Vec3f(1, 0, 1).normalized();
@@ -136,9 +141,7 @@ TEST(AtOpenBorder, ACreasePointBesideABorderIsNot) {
 
 TEST(AtOpenBorder, NoLineDirectionNoBorderAndBadIndicesAreRefused) {
   const double spacing = 1;
-  Field f;
-  add_face(f, 0, 1, spacing, 3);
-  f.finish(spacing);
+  Field f = half_plane(spacing);
   const std::vector<std::uint32_t> rim = at_rim(f, spacing);
   ASSERT_FALSE(rim.empty());
   for (std::uint32_t i : rim) f.d2[i] = Vec3f::Constant(NAN);
@@ -146,7 +149,7 @@ TEST(AtOpenBorder, NoLineDirectionNoBorderAndBadIndicesAreRefused) {
   const KdTree tree(f.cloud);
   try {
     features_detail::at_open_border(f.input, tree, spacing, {static_cast<std::uint32_t>(f.cloud.size())},
-                                    crest_options(spacing));
+                                    test::crease_options(spacing));
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("outside the input"), std::string::npos) << e.what();

@@ -311,7 +311,8 @@ def run_case(c):
     ours = {"seconds": seconds, "ridge_lines": len(polys["ridge"]), "valley_lines": len(polys["valley"]),
             "sharp_lines": sum(1 for l in lines["lines"] if l.get("sharp")),
             "sigma": lines.get("parameters", {}).get("sigma"),
-            "length_ratio": all_score["pred_length"] / all_score["truth_length"],
+            "length_ratio": (all_score["pred_length"] / all_score["truth_length"] if all_score["truth_length"] > 0
+                             else None),
             "placement_spacings": all_score["placement_spacings"]}
     for name in tau_names():
         ours[name] = dict(all_score[name], ridge_f1=ridge_score[name]["f1"], valley_f1=valley_score[name]["f1"])
@@ -515,6 +516,9 @@ def main(argv=None):
             facing = length > 0
             facing[facing] = (normals[facing] @ view) / length[facing] > 0.1
             seen = facing[res["faces"]].all(axis=1)
+            if not seen.any():
+                print(f"crease_bench: {p} left out: no crease between two faces that face its view", file=sys.stderr)
+                continue
             res["segments"], res["convex"] = res["segments"][seen], res["convex"][seen]
         truth = {"segments": res["segments"], "convex": res["convex"], "diagonal": float(np.linalg.norm(hi - lo)),
                  "centre": (lo + hi) / 2}

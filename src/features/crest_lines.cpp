@@ -175,13 +175,7 @@ bool fit_side_planes(const FeatureInput& input, const KdTree& tree, const Vec3d&
                      const Vec3d& sheet, const CrestOptions& o, double spacing, std::vector<Neighbour>& found,
                      SidePlanes& out) {
   tree.radius(q.cast<float>(), static_cast<float>(2 * o.suppress_radius), found);
-  features_detail::SideWindow window;
-  window.q = q;
-  window.t = t;
-  window.u = u;
-  window.gap = 1.5 * spacing;
-  window.width = 2 * o.suppress_radius;
-  window.along = 2 * o.slice;
+  features_detail::SideWindow window = features_detail::crease_window(q, t, u, spacing, o);
   window.sheet = sheet;
   auto both = [&] {
     return features_detail::side_plane(input, found, window, 1, out.a, &out.mean_normal_a) &&
@@ -298,12 +292,7 @@ std::vector<float> turn_across(const FeatureInput& input, const KdTree& tree, do
                                const std::vector<std::uint32_t>& at, const CrestOptions& o) {
   validate(input, "turn_across");
   validate(o, "turn_across");
-  if (tree.size() != input.size) throw Error("turn_across: the tree is over another cloud");
-  if (!(spacing > 0) || !std::isfinite(spacing)) throw Error("turn_across: spacing must be positive");
-  for (std::uint32_t i : at)
-    if (i >= input.size)
-      throw Error("turn_across: point " + std::to_string(i) + " is outside the input (" + std::to_string(input.size) +
-                  " points)");
+  features_detail::validate_line_points(input, tree, spacing, at, "turn_across");
   std::vector<float> out(at.size(), NAN);
 #pragma omp parallel if (at.size() > 256)
   {

@@ -1,11 +1,8 @@
 #include "open_border.h"
 
-#include <cloudcurves/core/error.h>
-
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <string>
 
 #include "side_plane.h"
 
@@ -15,12 +12,7 @@ std::vector<std::uint8_t> at_open_border(const FeatureInput& input, const KdTree
                                          const std::vector<std::uint32_t>& at, const CrestOptions& o) {
   validate(input, "at_open_border");
   validate(o, "at_open_border");
-  if (tree.size() != input.size) throw Error("at_open_border: the tree is over another cloud");
-  if (!(spacing > 0) || !std::isfinite(spacing)) throw Error("at_open_border: spacing must be positive");
-  for (std::uint32_t i : at)
-    if (i >= input.size)
-      throw Error("at_open_border: point " + std::to_string(i) + " is outside the input (" +
-                  std::to_string(input.size) + " points)");
+  validate_line_points(input, tree, spacing, at, "at_open_border");
   const double one_face = std::cos(30 * M_PI / 180);
   std::vector<std::uint8_t> out(at.size(), 0);
 #pragma omp parallel if (at.size() > 256)
@@ -32,13 +24,7 @@ std::vector<std::uint8_t> at_open_border(const FeatureInput& input, const KdTree
       const std::uint32_t i = at[k];
       const Vec3f t = line_direction(input, i), u = across_direction(input, i);
       if (!t.allFinite() || !u.allFinite()) continue;
-      SideWindow w;
-      w.q = input.positions[i].cast<double>();
-      w.t = t.cast<double>();
-      w.u = u.cast<double>();
-      w.gap = 1.5 * spacing;
-      w.width = 2 * o.suppress_radius;
-      w.along = 2 * o.slice;
+      const SideWindow w = crease_window(input.positions[i].cast<double>(), t.cast<double>(), u.cast<double>(), spacing, o);
       tree.radius_unordered(input.positions[i], static_cast<float>(w.width), found);
       LocalPlane plane_a, plane_b;
       Vec3d normal_a = Vec3d::Zero(), normal_b = Vec3d::Zero();

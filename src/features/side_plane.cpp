@@ -1,8 +1,33 @@
 #include "side_plane.h"
 
+#include <cloudcurves/core/error.h>
+
 #include <Eigen/Geometry>
+#include <string>
 
 namespace cloudcurves::features_detail {
+
+SideWindow crease_window(const Vec3d& q, const Vec3d& t, const Vec3d& u, double spacing, const CrestOptions& o) {
+  SideWindow w;
+  w.q = q;
+  w.t = t;
+  w.u = u;
+  w.gap = 1.5 * spacing;
+  w.width = 2 * o.suppress_radius;
+  w.along = 2 * o.slice;
+  return w;
+}
+
+void validate_line_points(const FeatureInput& input, const KdTree& tree, double spacing,
+                          const std::vector<std::uint32_t>& at, const char* function) {
+  const std::string f = function;
+  if (tree.size() != input.size) throw Error(f + ": the tree is over another cloud");
+  if (!(spacing > 0) || !std::isfinite(spacing)) throw Error(f + ": spacing must be positive");
+  for (std::uint32_t i : at)
+    if (i >= input.size)
+      throw Error(f + ": point " + std::to_string(i) + " is outside the input (" + std::to_string(input.size) +
+                  " points)");
+}
 
 bool side_plane(const FeatureInput& input, const std::vector<Neighbour>& found, const SideWindow& w, double side,
                 LocalPlane& plane, Vec3d* mean_normal) {

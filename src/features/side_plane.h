@@ -3,6 +3,7 @@
 // line itself: what the crease placement (crest_lines.cpp) and the facet-edge test
 // (facet_stripes.cpp) fit on either side. Internal to the features module.
 #include <cloudcurves/estimate/normals.h>
+#include <cloudcurves/features/crest_lines.h>
 #include <cloudcurves/features/feature_input.h>
 #include <cloudcurves/index/kdtree.h>
 
@@ -22,6 +23,15 @@ struct SideWindow {
   double max_rise = INFINITY, slack = 0;  // max_rise x offset + slack (the other face of a thin sheet)
   Vec3d sheet = Vec3d::Zero();  // optional: only points whose normal (d1 x d2) lies within 90 degrees of this
 };
+
+// The windows of place_on_crease at q: beyond 1.5 spacings across, up to 2 x suppress_radius,
+// within 2 slices along; every normal admitted.
+SideWindow crease_window(const Vec3d& q, const Vec3d& t, const Vec3d& u, double spacing, const CrestOptions& options);
+
+// Throws Error naming `function` for a tree over another cloud, a spacing that is not positive
+// and finite, or a point of `at` outside the input.
+void validate_line_points(const FeatureInput& input, const KdTree& tree, double spacing,
+                          const std::vector<std::uint32_t>& at, const char* function);
 
 // The PCA plane of the points of `found` in the window on the side `side` (+1: along u, -1:
 // against it). False when fewer than 6 points are there or they have no plane. `mean_normal`, if

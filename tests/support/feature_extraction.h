@@ -1,6 +1,7 @@
 #pragma once
-// End-to-end feature extraction for tests: the pipeline's lines of a cloud with its spacing, noise
-// added to a cloud, and the drawn length where a predicate holds.
+// Feature extraction for tests: the pipeline's lines of a cloud with its spacing, noise added to a
+// cloud, the drawn length where a predicate holds, and the crest options the pipeline uses.
+#include <cloudcurves/features/crest_lines.h>
 #include <cloudcurves/features/feature_pipeline.h>
 #include <cloudcurves/index/kdtree.h>
 
@@ -33,6 +34,16 @@ inline Cloud with_noise(Cloud cloud, double sigma, std::uint64_t seed) {
   std::normal_distribution<float> normal(0, static_cast<float>(sigma));
   for (Vec3f& p : cloud.points) p += Vec3f(normal(random), normal(random), normal(random));
   return cloud;
+}
+
+// The pipeline's crest options at its default slice (2 spacings) and crest radius (3 slices):
+// the side windows reach from 1.5 to 12 spacings across.
+inline CrestOptions crease_options(double spacing) {
+  CrestOptions o;
+  o.slice = 2 * spacing;
+  o.suppress_radius = 3 * o.slice;
+  o.max_link = 4 * o.slice;
+  return o;
 }
 
 inline double sampled_spacing(const Cloud& cloud) {
