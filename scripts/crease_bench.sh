@@ -6,6 +6,7 @@
 #   bash scripts/crease_bench.sh --parts "fandisk" --densities 200000 --noise 0
 #   bash scripts/crease_bench.sh --cloudcurves /tmp/cc-baseline/cloudcurves --json out.json
 #   bash scripts/crease_bench.sh --no-vcm --features-args "--axes xyz"
+#   bash scripts/crease_bench.sh --no-vcm --view --noise "0 0.0025"   # one-sided scans (open borders)
 #
 # Installs what is missing with apt-get (libcgal-dev, python3-numpy, python3-scipy), compiles
 # bench/creases/vcm_features.cpp into build/crease-bench/ when it is out of date, fetches CGAL's
