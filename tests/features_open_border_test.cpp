@@ -236,3 +236,19 @@ TEST(OpenBorders, ANoisyFoldedPatchDrawsItsFoldOnly) {
   ASSERT_GT(length_where(before, elsewhere), 20.0);              // the border's lines: 304
   EXPECT_LT(length_where(r, elsewhere), 0.2 * length_where(before, elsewhere));  // 1.6 left
 }
+
+TEST(OpenBorders, ANoisyOpenPlaneDrawsNothing) {
+  // A flat 60 x 30 patch with noise of 0.3 spacing: no fold anywhere, so no line; without the test
+  // its border draws some.
+  sample::SampleOptions o;
+  o.points = 20000;
+  o.seed = 14;
+  const Cloud plane = sample::sample_plane(60, 30, o);
+  const Cloud noisy = with_noise(plane, 0.3 * sampled_spacing(plane), 37);
+  FeatureLineOptions kept;
+  kept.drop_open_borders = false;
+  const Extraction before = extract(noisy, kept);
+  const Extraction r = extract(noisy);
+  ASSERT_FALSE(before.lines.lines.empty()) << "no border lines to remove";
+  EXPECT_TRUE(r.lines.lines.empty()) << r.lines.lines.size() << " lines of " << before.lines.lines.size();
+}
