@@ -3,6 +3,7 @@
 // the border that no fold is under; a thin sharp rim of a closed object, whose fitted normal can
 // make it look one-sided too, keeps its line.
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/core/parallel.h>
 #include <cloudcurves/features/feature_pipeline.h>
 #include "support/analytic.h"
 #include <gtest/gtest.h>
@@ -251,4 +252,21 @@ TEST(OpenBorders, ANoisyOpenPlaneDrawsNothing) {
   const Extraction r = extract(noisy);
   ASSERT_FALSE(before.lines.lines.empty()) << "no border lines to remove";
   EXPECT_TRUE(r.lines.lines.empty()) << r.lines.lines.size() << " lines of " << before.lines.lines.size();
+}
+
+TEST(OpenBorders, TheSameLinesForAnyThreadCount) {
+  const Cloud clean = open_box(Vec3d(40, 30, 20), 30000, 6);
+  const Cloud noisy = with_noise(clean, 0.5 * sampled_spacing(clean), 41);
+  set_thread_count(1);
+  const Extraction one = extract(noisy);
+  set_thread_count(2);
+  const Extraction two = extract(noisy);
+  set_thread_count(0);
+  EXPECT_GT(one.lines.report.border_lines, 0u);
+  EXPECT_EQ(one.lines.report.border_lines, two.lines.report.border_lines);
+  ASSERT_EQ(one.lines.lines.size(), two.lines.lines.size());
+  for (std::size_t i = 0; i < one.lines.lines.size(); ++i) {
+    EXPECT_EQ(one.lines.lines[i].points, two.lines.lines[i].points);
+    EXPECT_EQ(one.lines.lines[i].polyline, two.lines.lines[i].polyline);
+  }
 }
