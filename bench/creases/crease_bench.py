@@ -520,6 +520,10 @@ def main(argv=None):
                 print(f"crease_bench: {p} left out: no crease between two faces that face its view", file=sys.stderr)
                 continue
             res["segments"], res["convex"] = res["segments"][seen], res["convex"][seen]
+            length = np.linalg.norm(res["segments"][:, 1] - res["segments"][:, 0], axis=1)
+            print(f"{p}: seen from its view {int(res['convex'].sum())} ridge / {int((~res['convex']).sum())} valley "
+                  f"creases, lengths {length[res['convex']].sum() / res['checks']['diagonal']:.2f} / "
+                  f"{length[~res['convex']].sum() / res['checks']['diagonal']:.2f} diag", file=sys.stderr)
         truth = {"segments": res["segments"], "convex": res["convex"], "diagonal": float(np.linalg.norm(hi - lo)),
                  "centre": (lo + hi) / 2}
         meshes[p] = res["checks"]
