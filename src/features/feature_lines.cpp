@@ -51,6 +51,20 @@ struct Chain {
   int junction_ends = 0;
 };
 
+// Removes the chains for which `gone(index)` holds, keeping the others' order; returns how many went.
+template <class Gone>
+std::size_t remove_chains(std::vector<Chain>& chains, Gone gone) {
+  std::size_t kept = 0;
+  for (std::size_t c = 0; c < chains.size(); ++c) {
+    if (gone(c)) continue;
+    if (kept != c) chains[kept] = std::move(chains[c]);
+    ++kept;
+  }
+  const std::size_t removed = chains.size() - kept;
+  chains.resize(kept);
+  return removed;
+}
+
 std::vector<Chain> assemble(const FeatureGraph& graph, const std::vector<Vec3f>& positions, const FeatureLineOptions& o,
                             double slice, FeatureLineReport& report) {
   const std::vector<GraphBranch> all = branches(graph);
@@ -374,31 +388,22 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
       std::vector<std::vector<std::uint32_t>> lines;
       for (const Chain& c : chains) lines.push_back(c.points);
       const std::vector<bool> facet = facet_stripes(input, tree, spacing, lines, o.facet_stripes);
-      std::size_t kept = 0;
-      for (std::size_t c = 0; c < chains.size(); ++c)
-        if (!facet[c]) {
-          if (kept != c) chains[kept] = std::move(chains[c]);
-          ++kept;
-        }
-      rep.facet_stripes += chains.size() - kept;
-      chains.resize(kept);
+      rep.facet_stripes += remove_chains(chains, [&](std::size_t c) { return facet[c]; });
     }
     // Lines along the border of an open scan: surface on one side of most of their points.
     if (local && o.drop_open_borders && !chains.empty()) {
       std::vector<std::uint32_t> at;
       for (const Chain& c : chains) at.insert(at.end(), c.points.begin(), c.points.end());
       const std::vector<std::uint8_t> border = features_detail::at_open_border(input, tree, spacing, at, crest);
-      std::size_t kept = 0, offset = 0;
+      std::vector<bool> gone(chains.size());
+      std::size_t offset = 0;
       for (std::size_t c = 0; c < chains.size(); ++c) {
-        std::size_t count = 0;
-        for (std::size_t k = 0; k < chains[c].points.size(); ++k) count += border[offset + k];
-        offset += chains[c].points.size();
-        if (2 * count >= chains[c].points.size()) continue;
-        if (kept != c) chains[kept] = std::move(chains[c]);
-        ++kept;
+        const std::size_t n = chains[c].points.size();
+        const auto first = border.begin() + static_cast<std::ptrdiff_t>(offset);
+        gone[c] = 2 * static_cast<std::size_t>(std::count(first, first + static_cast<std::ptrdiff_t>(n), 1)) >= n;
+        offset += n;
       }
-      rep.border_lines += chains.size() - kept;
-      chains.resize(kept);
+      rep.border_lines += remove_chains(chains, [&](std::size_t c) { return gone[c]; });
     }
     // Lines on a narrow flat between two creases: the two creases' lines instead (their points
     // are on the creases already, so they are not placed).

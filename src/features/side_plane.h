@@ -1,7 +1,8 @@
 #pragma once
 // The plane of the cloud points on one side of a line point, leaving out the rounded band at the
-// line itself: what the crease placement (crest_lines.cpp) and the facet-edge test
-// (facet_stripes.cpp) fit on either side. Internal to the features module.
+// line itself: what the crease placement and the fold test (crest_lines.cpp), the facet-edge test
+// (facet_stripes.cpp) and the open-border test (open_border.cpp) fit on either side. Internal to
+// the features module.
 #include <cloudcurves/estimate/normals.h>
 #include <cloudcurves/features/crest_lines.h>
 #include <cloudcurves/features/feature_input.h>
