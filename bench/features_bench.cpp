@@ -5,7 +5,9 @@
 //
 //   features_bench [--sizes 100000,650000,1000000] [--threads T] [--cloud FILE]
 //
-// Columns: read (binary PLY), index (k-d tree + spatial reorder + stray points + median spacing), then
+// Columns: read (binary PLY), index (k-d tree + spatial reorder + stray points + median spacing;
+// since the stray test and the estimates share one table of 30 neighbours, also that table's
+// queries, and knn then reads 0 where no point is left out or moved), then
 // estimate_curvature's stages (knn: M = 30 neighbours; pca: normals; select: angle criterion;
 // smooth: 5 Gaussian
 // iterations; renorm: normals of the smoothed cloud; orient; fit: the cubic fit), then

@@ -285,6 +285,21 @@ TEST(Curvature, ResultsDoNotDependOnTheThreadCount) {
   expect_same_bits(one, five);
 }
 
+TEST(Curvature, ANeighbourTableFoundBeforeGivesTheSameField) {
+  // The feature pipeline hands over the table its stray test used (30 neighbours a row): the
+  // same field as the estimate's own query, also when the estimate takes fewer neighbours.
+  const Indexed t(sample::sample_torus(3, 1, sampled(20000, 23, 0.01)));
+  for (int m : {30, 24}) {
+    CurvatureOptions o;
+    o.neighbours = m;
+    SCOPED_TRACE(m);
+    expect_same_bits(estimate_curvature(t.cloud, *t.tree, o), estimate_curvature(t.cloud, *t.tree, o, find_neighbours(*t.tree, 30)));
+  }
+  CurvatureOptions wide;
+  wide.neighbours = 40;
+  EXPECT_THROW(estimate_curvature(t.cloud, *t.tree, wide, find_neighbours(*t.tree, 30)), Error);
+}
+
 TEST(Curvature, PipelineEqualsItsStages) {
   const Indexed t(sample::sample_torus(3, 1, sampled(20000, 21, 0.01)));
   CurvatureOptions o;

@@ -4,6 +4,7 @@
 // gear is its mesh's sharp edges, as in the crease benchmark.
 #include <cloudcurves/features/feature_pipeline.h>
 #include <cloudcurves/core/error.h>
+#include <cloudcurves/estimate/neighbours.h>
 #include <cloudcurves/estimate/outliers.h>
 #include "support/analytic.h"
 #include <cloudcurves/sample/mesh_sampler.h>
@@ -708,4 +709,46 @@ TEST(StrayPoints, OnePassGivesTheFlagsAndTheMedianSpacingOfAllPoints) {
   EXPECT_NEAR(s.spacing, nearest[nearest.size() / 2], 1e-6 * s.spacing);
   EXPECT_EQ(s.outlier, find_outliers(tree, s.spacing));
   EXPECT_EQ(s.outlier.back(), 1);
+}
+
+TEST(StrayPoints, FromTheEstimatesNeighbourTableTheSameFlagsAndSpacing) {
+  // The pipeline finds the estimates' 30 neighbours once and takes the stray test's 10 from them.
+  const TriangleMesh gear = gear_mesh();
+  Cloud c = sampled_mesh(gear, 5000, 15);
+  c.fields.clear();
+  c.points.push_back(c.points[7]);       // a copy
+  c.points.push_back(Vec3f(0, 0, 40));   // hovering
+  c.points.push_back(Vec3f(500, 0, 0));  // far
+  const KdTree tree(c);
+  const NeighbourIndices table = find_neighbours(tree, 30);
+  const StrayPoints queried = find_stray_points(tree), shared = find_stray_points(tree, table);
+  EXPECT_EQ(shared.outlier, queried.outlier);
+  EXPECT_EQ(shared.spacing, queried.spacing);
+  EXPECT_EQ(std::count(shared.outlier.begin(), shared.outlier.end(), 1), 2);
+  const NeighbourIndices narrow = find_neighbours(tree, 5);
+  EXPECT_THROW(find_stray_points(tree, narrow), Error);  // fewer than the test's 10
+}
+
+TEST(StrayPoints, TheKeptPointsRowsComeFromTheWholeCloudsTable) {
+  // neighbours_of_kept: every row equals the kept points' own query (the points are random, so
+  // no two neighbours tie), whether or not a left-out point was among its neighbours.
+  const TriangleMesh gear = gear_mesh();
+  Cloud all = sampled_mesh(gear, 4000, 16);
+  all.fields.clear();
+  const KdTree all_tree(all);
+  std::vector<std::uint32_t> kept;
+  Cloud some;
+  for (std::uint32_t i = 0; i < all.size(); ++i)
+    if (i % 7 != 3) {
+      kept.push_back(i);
+      some.points.push_back(all.points[i]);
+    }
+  const KdTree some_tree(some);
+  const NeighbourIndices table = find_neighbours(all_tree, 12);
+  const NeighbourIndices from_all = neighbours_of_kept(table, some_tree, kept), own = find_neighbours(some_tree, 12);
+  ASSERT_EQ(from_all.k, own.k);
+  EXPECT_EQ(from_all.indices, own.indices);
+  std::vector<std::uint32_t> bad = kept;
+  bad.back() = static_cast<std::uint32_t>(all.size());
+  EXPECT_THROW(neighbours_of_kept(table, some_tree, bad), Error);
 }

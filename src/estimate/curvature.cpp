@@ -51,10 +51,10 @@ void validate(const CurvatureOptions& o, const char* function) {
     throw Error(f + ": the orientation viewpoint is not finite");
 }
 
-CurvatureField estimate_curvature(const Cloud& cloud, const KdTree& tree, const CurvatureOptions& options,
-                                  const ProgressFn& progress) {
-  const char* fn = "estimate_curvature";
-  validate(options, fn);
+namespace {
+
+std::size_t checked_neighbours(const Cloud& cloud, const KdTree& tree, const CurvatureOptions& options) {
+  validate(options, "estimate_curvature");
   if (&tree.cloud() != &cloud) throw Error("estimate_curvature: the k-d tree was built over another cloud");
   const std::size_t n = cloud.size();
   const auto m = static_cast<std::size_t>(options.neighbours);
@@ -63,14 +63,15 @@ CurvatureField estimate_curvature(const Cloud& cloud, const KdTree& tree, const 
                 " points, the cloud has " + std::to_string(n));
   if (options.orientation.method == OrientationMethod::input_normals && cloud.normals.size() != n)
     throw Error("estimate_curvature: orientation by input normals, but the cloud has no normals");
+  return m;
+}
 
+CurvatureField estimate(const Cloud& cloud, const KdTree& tree, const CurvatureOptions& options,
+                        NeighbourIndices neighbours, double neighbour_seconds, const ProgressFn& progress) {
   CurvatureField out;
   Stopwatch clock;
   const std::vector<Vec3f>& points = cloud.points;
-  // Three passes rather than one fused pass: fusing them (one point's query, normal and selection
-  // at a time) measured no faster, the queries lose the tree's nodes from cache in between.
-  NeighbourIndices neighbours = find_neighbours(tree, m, progress);
-  out.seconds.neighbours = clock.lap();
+  out.seconds.neighbours = neighbour_seconds;
   out.normals = estimate_normals(points, neighbours, NormalMethod::pca, progress);
   if (options.own_sheet) out.sheet_cuts = keep_own_sheet(points, out.normals, neighbours, progress);
   out.seconds.normals = clock.lap();
@@ -108,6 +109,36 @@ CurvatureField estimate_curvature(const Cloud& cloud, const KdTree& tree, const 
   out.status = std::move(pc.status);
   out.seconds.fit = clock.lap();
   return out;
+}
+
+}  // namespace
+
+CurvatureField estimate_curvature(const Cloud& cloud, const KdTree& tree, const CurvatureOptions& options,
+                                  const ProgressFn& progress) {
+  const std::size_t m = checked_neighbours(cloud, tree, options);
+  Stopwatch clock;
+  // Three passes rather than one fused pass: fusing them (one point's query, normal and selection
+  // at a time) measured no faster, the queries lose the tree's nodes from cache in between.
+  NeighbourIndices neighbours = find_neighbours(tree, m, progress);
+  const double seconds = clock.lap();
+  return estimate(cloud, tree, options, std::move(neighbours), seconds, progress);
+}
+
+CurvatureField estimate_curvature(const Cloud& cloud, const KdTree& tree, const CurvatureOptions& options,
+                                  NeighbourIndices neighbours, const ProgressFn& progress) {
+  const std::size_t m = checked_neighbours(cloud, tree, options);
+  if (neighbours.size() != cloud.size() || neighbours.k < m || !neighbours.own.empty())
+    throw Error("estimate_curvature: a neighbour table of " + std::to_string(neighbours.size()) + " rows of " +
+                std::to_string(neighbours.k) + " for " + std::to_string(cloud.size()) + " points and neighbours=" +
+                std::to_string(m));
+  if (neighbours.k > m) {  // each row's nearest m, in place
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      std::copy_n(neighbours.indices.begin() + static_cast<std::ptrdiff_t>(i * neighbours.k), m,
+                  neighbours.indices.begin() + static_cast<std::ptrdiff_t>(i * m));
+    neighbours.indices.resize(cloud.size() * m);
+    neighbours.k = m;
+  }
+  return estimate(cloud, tree, options, std::move(neighbours), 0, progress);
 }
 
 }  // namespace cloudcurves

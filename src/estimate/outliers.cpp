@@ -10,6 +10,8 @@
 #include <cmath>
 #include <string>
 
+#include "kernels.h"
+
 
 namespace cloudcurves {
 
@@ -31,52 +33,72 @@ struct Scan {
   std::vector<float> kth, off_plane, nearest;
 };
 
-Scan scan(const KdTree& tree, std::size_t k) {
-  const std::size_t n = tree.size();
-  const auto& points = tree.cloud().points;
+// The three measures of point i from its k nearest other points (nearest first).
+void measure(const std::vector<Vec3f>& points, std::size_t i, const std::uint32_t* others, std::size_t k, Scan& out) {
+  const Vec3f& p = points[i];
+  // Squared distances summed axis by axis in float, as the tree's queries sum them.
+  const auto dist2 = [&](std::uint32_t j) {
+    float d = 0;
+    for (int a = 0; a < 3; ++a) {
+      const float e = p[a] - points[j][a];
+      d += e * e;
+    }
+    return d;
+  };
+  out.kth[i] = std::sqrt(dist2(others[k - 1]));
+  for (std::size_t m = 0; m < k; ++m)
+    if (const float d = dist2(others[m]); d > 0) {
+      out.nearest[i] = std::sqrt(d);
+      break;
+    }
+  // The plane of the neighbours without the point itself.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (std::size_t m = 0; m < k; ++m) mean += points[others[m]].cast<double>();
+  mean /= static_cast<double>(k);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (std::size_t m = 0; m < k; ++m) {
+    const Eigen::Vector3d d = points[others[m]].cast<double>() - mean;
+    cov += d * d.transpose();
+  }
+  // The closed-form solver (pca_normal): the iterative one took half of this pass's time.
+  const PlaneFit fit = pca_normal(cov);
+  out.off_plane[i] = fit.degenerate || !fit.normal.allFinite()
+                         ? 0.f  // neighbours on a line or a point: no plane to hover over
+                         : static_cast<float>(std::abs((p.cast<double>() - mean).dot(fit.normal)));
+}
+
+Scan sized(std::size_t n) {
   Scan out;
   out.kth.resize(n);
   out.off_plane.resize(n);
   out.nearest.assign(n, -1.f);
+  return out;
+}
+
+Scan scan(const KdTree& tree, std::size_t k) {
+  const std::size_t n = tree.size();
+  Scan out = sized(n);
 #pragma omp parallel
   {
-    std::vector<std::uint32_t> idx(k + 1);
-    std::vector<float> d2(k + 1);
+    estimate_detail::KnnQuery query(k);
+    std::vector<std::uint32_t> others(k);
 #pragma omp for schedule(static)
     for (std::int64_t s = 0; s < static_cast<std::int64_t>(n); ++s) {
       const auto i = static_cast<std::size_t>(s);
-      const std::size_t found = tree.knn(points[i], k + 1, idx.data(), d2.data());
-      out.kth[i] = std::sqrt(d2[found - 1]);
-      for (std::size_t m = 0; m < found; ++m)
-        if (d2[m] > 0) {
-          out.nearest[i] = std::sqrt(d2[m]);
-          break;
-        }
-      // The plane of the neighbours without the point itself.
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      std::size_t used = 0;
-      for (std::size_t m = 0; m < found; ++m)
-        if (idx[m] != i) {
-          mean += points[idx[m]].cast<double>();
-          ++used;
-        }
-      if (used < 3) {
-        out.off_plane[i] = 0;
-        continue;
-      }
-      mean /= static_cast<double>(used);
-      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-      for (std::size_t m = 0; m < found; ++m)
-        if (idx[m] != i) {
-          const Eigen::Vector3d d = points[idx[m]].cast<double>() - mean;
-          cov += d * d.transpose();
-        }
-      // The closed-form solver (pca_normal): the iterative one took half of this pass's time.
-      const PlaneFit fit = pca_normal(cov);
-      out.off_plane[i] = fit.degenerate || !fit.normal.allFinite()
-                             ? 0.f  // neighbours on a line or a point: no plane to hover over
-                             : static_cast<float>(std::abs((points[i].cast<double>() - mean).dot(fit.normal)));
+      query.row(tree, tree.cloud().points.data(), i, others.data());
+      measure(tree.cloud().points, i, others.data(), k, out);
     }
+  }
+  return out;
+}
+
+Scan scan(const KdTree& tree, const NeighbourIndices& table, std::size_t k) {
+  const std::size_t n = tree.size();
+  Scan out = sized(n);
+#pragma omp parallel for schedule(static)
+  for (std::int64_t s = 0; s < static_cast<std::int64_t>(n); ++s) {
+    const auto i = static_cast<std::size_t>(s);
+    measure(tree.cloud().points, i, table.row(i), k, out);
   }
   return out;
 }
@@ -103,28 +125,48 @@ std::vector<std::uint8_t> find_outliers(const KdTree& tree, double spacing, cons
   return flags(scan(tree, k), spacing, o);
 }
 
-StrayPoints find_stray_points(const KdTree& tree, const OutlierOptions& o) {
-  validate(o, "find_stray_points");
-  const std::size_t n = tree.size();
-  const auto k = static_cast<std::size_t>(o.neighbours);
+namespace {
+
+StrayPoints from_scan(const Scan& s, const OutlierOptions& o) {
   StrayPoints out;
-  if (n <= k) {
-    out.outlier.assign(n, 0);
-    out.spacing = n >= 2 ? median_spacing(tree) : 0;
-    return out;
-  }
-  const Scan s = scan(tree, k);
   std::vector<float> nearest;
-  nearest.reserve(n);
+  nearest.reserve(s.nearest.size());
   for (float d : s.nearest)
     if (d >= 0) nearest.push_back(d);
   if (nearest.empty()) {  // every point on copies of itself: no spacing, nothing to judge by
-    out.outlier.assign(n, 0);
+    out.outlier.assign(s.nearest.size(), 0);
     return out;
   }
   out.spacing = median(std::move(nearest));
   out.outlier = flags(s, out.spacing, o);
   return out;
+}
+
+StrayPoints too_few(const KdTree& tree) {
+  StrayPoints out;
+  out.outlier.assign(tree.size(), 0);
+  out.spacing = tree.size() >= 2 ? median_spacing(tree) : 0;
+  return out;
+}
+
+}  // namespace
+
+StrayPoints find_stray_points(const KdTree& tree, const OutlierOptions& o) {
+  validate(o, "find_stray_points");
+  const auto k = static_cast<std::size_t>(o.neighbours);
+  if (tree.size() <= k) return too_few(tree);
+  return from_scan(scan(tree, k), o);
+}
+
+StrayPoints find_stray_points(const KdTree& tree, const NeighbourIndices& neighbours, const OutlierOptions& o) {
+  validate(o, "find_stray_points");
+  const auto k = static_cast<std::size_t>(o.neighbours);
+  if (tree.size() <= k) return too_few(tree);
+  if (neighbours.size() != tree.size() || neighbours.k < k)
+    throw Error("find_stray_points: a table of " + std::to_string(neighbours.size()) + " rows of " +
+                std::to_string(neighbours.k) + " neighbours for " + std::to_string(tree.size()) + " points and k=" +
+                std::to_string(k));
+  return from_scan(scan(tree, neighbours, k), o);
 }
 
 }  // namespace cloudcurves

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <string>
 
@@ -96,11 +97,17 @@ FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const F
   if (&tree.cloud() != &cloud) throw Error("FeaturePipeline: the k-d tree was built over another cloud");
   if (cleaning.remove_outliers) validate(cleaning.outliers, "features");
   const std::size_t n = cloud.size();
-  // The spacing of all points comes with the stray-point test's neighbours.
+  // The spacing of all points comes with the stray-point test's neighbours, and so do the
+  // estimates' (as many as they take by default): one pass of queries for both, where the
+  // estimates run on these points.
   std::vector<std::uint8_t> drop(n, 0);
   double all_spacing = 0;
+  NeighbourIndices shared;
   if (cleaning.remove_outliers && n >= 2) {
-    StrayPoints stray = find_stray_points(tree, cleaning.outliers);
+    const auto k = static_cast<std::size_t>(std::max(CurvatureOptions{}.neighbours, cleaning.outliers.neighbours));
+    if (n > k) shared = find_neighbours(tree, k);
+    StrayPoints stray = shared.k > 0 ? find_stray_points(tree, shared, cleaning.outliers)
+                                     : find_stray_points(tree, cleaning.outliers);
     drop = std::move(stray.outlier);
     all_spacing = stray.spacing;
   } else if (n >= 2) {
@@ -147,6 +154,7 @@ FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const F
     work_of_rank_ = canonical_;
     estimate_spacing_ = all_spacing;
     spacing_ = in_steps(all_spacing, extent_);
+    shared_neighbours_ = std::move(shared);
     return;
   }
   // The working cloud is stored in its tree's order, for speed; its input order is the canonical
@@ -167,6 +175,7 @@ FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const F
     kept_[w] = canonical_[work_.input_order[w]];
     work_of_rank_[work_.input_order[w]] = static_cast<std::uint32_t>(w);
   }
+  if (!denoised_ && shared.k > 0) shared_neighbours_ = neighbours_of_kept(shared, *work_tree_, kept_);
   estimate_spacing_ = median_spacing(*work_tree_);
   if (!(estimate_spacing_ > 0)) estimate_spacing_ = all_spacing;
   spacing_ = in_steps(estimate_spacing_, extent_);
@@ -179,7 +188,11 @@ const CurvatureField& FeaturePipeline::field(const CurvatureOptions& options, co
     field_.reset();
     CurvatureOptions known = options;
     if (!(known.spacing > 0)) known.spacing = estimate_spacing_;  // measured already
-    field_ = estimate_curvature(*estimated_cloud_, *estimated_tree_, known, progress);
+    if (shared_neighbours_.k >= static_cast<std::size_t>(known.neighbours))
+      field_ = estimate_curvature(*estimated_cloud_, *estimated_tree_, known, std::move(shared_neighbours_), progress);
+    else
+      field_ = estimate_curvature(*estimated_cloud_, *estimated_tree_, known, progress);
+    shared_neighbours_ = NeighbourIndices{};
     field_options_ = options;
   }
   return *field_;

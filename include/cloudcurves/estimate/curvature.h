@@ -6,6 +6,7 @@
 #include <cloudcurves/core/cloud.h>
 #include <cloudcurves/core/progress.h>
 #include <cloudcurves/estimate/cubic_fit.h>
+#include <cloudcurves/estimate/neighbours.h>
 #include <cloudcurves/estimate/noise.h>
 #include <cloudcurves/estimate/normals.h>
 #include <cloudcurves/estimate/orientation.h>
@@ -81,5 +82,11 @@ void validate(const CurvatureOptions& options, const char* function);
 // input_normals orientation on a cloud without normals. Per-point failures are data (status).
 CurvatureField estimate_curvature(const Cloud& cloud, const KdTree& tree, const CurvatureOptions& options = {},
                                   const ProgressFn& progress = {});
+// The same with the neighbour table found already (find_neighbours over `tree`, at least
+// options.neighbours per row; the first options.neighbours of each row are used), which it takes
+// over and frees when done with it. Throws Error also for a table of another size or with too
+// few neighbours.
+CurvatureField estimate_curvature(const Cloud& cloud, const KdTree& tree, const CurvatureOptions& options,
+                                  NeighbourIndices neighbours, const ProgressFn& progress = {});
 
 }  // namespace cloudcurves

@@ -27,4 +27,12 @@ struct NeighbourIndices {
 // depend on the thread count. Throws Error if k is 0 or k + 1 exceeds the number of points.
 NeighbourIndices find_neighbours(const KdTree& tree, std::size_t k, const ProgressFn& progress = {});
 
+// The table of find_neighbours(kept_tree, all.k) from `all`, the table over a whole cloud, where
+// kept_tree is over some of its points (kept_tree's point w is the cloud's point kept[w]): a row
+// none of whose neighbours was left out is that point's row among the kept points too (but for
+// the order of neighbours at equal distances); only the others are queried. Parallel; the result
+// does not depend on the thread count. Throws Error for a kept index outside the table.
+NeighbourIndices neighbours_of_kept(const NeighbourIndices& all, const KdTree& kept_tree,
+                                    const std::vector<std::uint32_t>& kept);
+
 }  // namespace cloudcurves

@@ -3,6 +3,7 @@
 // One such point can wreck every statistic taken over the cloud (its mean spacing, its bounding
 // box) and the curvature of the points near it; feature extraction leaves them out.
 #include <cloudcurves/core/cloud.h>
+#include <cloudcurves/estimate/neighbours.h>
 #include <cloudcurves/index/kdtree.h>
 
 #include <cstdint>
@@ -33,6 +34,11 @@ struct StrayPoints {
   double spacing = 0;
 };
 StrayPoints find_stray_points(const KdTree& tree, const OutlierOptions& options = {});
+// The same from neighbours found already (find_neighbours over the tree's cloud, at least
+// options.neighbours per row: the first of them are the ones the test looks at), with no queries
+// of its own: where the estimates need the table anyway, one pass of queries serves both.
+// Throws Error for bad options or a table of another size or with too few neighbours.
+StrayPoints find_stray_points(const KdTree& tree, const NeighbourIndices& neighbours, const OutlierOptions& options = {});
 
 void validate(const OutlierOptions& options, const char* function);
 

@@ -133,6 +133,8 @@ class FeaturePipeline {
   double extent_ = 0;            // the kept points' extent (a chord), for rounding lengths
   NoiseSigma noise_;
   bool denoised_ = false;
+  NeighbourIndices shared_neighbours_;  // the working points' neighbours, found with the stray
+                                        // test's; taken by the first estimate (empty: none)
   std::optional<CurvatureOptions> field_options_;
   std::optional<CurvatureField> field_;
 };
