@@ -124,7 +124,7 @@ int run_features(FeaturesCommandOptions& o, const GlobalOptions& global) {
   cleaning.denoise = !o.no_denoise;
   cleaning.noise_sigma = o.noise;
   std::unique_ptr<FeaturePipeline> pipeline_owner;
-  naming_file(o.cloud, [&] { pipeline_owner = std::make_unique<FeaturePipeline>(cloud, tree, cleaning); });
+  naming_file(o.cloud, [&] { pipeline_owner = std::make_unique<FeaturePipeline>(cloud, tree, cleaning, bar.callback()); });
   FeaturePipeline& pipeline = *pipeline_owner;
   const double spacing = pipeline.spacing();
   const double index_seconds = seconds_since(t0);

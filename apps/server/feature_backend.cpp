@@ -36,9 +36,9 @@ class LibraryFeatureBackend : public FeatureBackend {
       estimated = true;
       report(progress, stage, estimates(stage, f));
     };
-    if (!pipeline_) {  // the points' cleaning, seconds at 200k points, reports nothing itself
+    if (!pipeline_) {  // the points' cleaning, seconds at 200k points, with the neighbours' queries
       estimate_stage("preparing", 0);
-      pipeline_ = std::make_unique<FeaturePipeline>(cloud_, tree_);
+      pipeline_ = std::make_unique<FeaturePipeline>(cloud_, tree_, FeatureCleaning{}, estimate_stage);
       estimate_stage("preparing", 1);
     }
     pipeline_->field(estimate, estimate_stage);

@@ -167,7 +167,7 @@ PyFeatureLines features(const CloudHandle& held, const py::kwargs& kwargs) {
   const ProgressFn report = released.progress();
   released.run([&] {
     run->indexed = index_copy(held->cloud);
-    FeaturePipeline pipeline(*run->indexed.cloud, *run->indexed.tree, cleaning);
+    FeaturePipeline pipeline(*run->indexed.cloud, *run->indexed.tree, cleaning, report);
     run->spacing = pipeline.spacing();
     pipeline.field(estimate, report);
     run->result = pipeline.extract(estimate, lines, report);

@@ -92,7 +92,8 @@ bool same(const CurvatureOptions& a, const CurvatureOptions& b) {
 
 }  // namespace
 
-FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const FeatureCleaning& cleaning)
+FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const FeatureCleaning& cleaning,
+                                 const ProgressFn& progress)
     : cloud_(cloud) {
   if (&tree.cloud() != &cloud) throw Error("FeaturePipeline: the k-d tree was built over another cloud");
   if (cleaning.remove_outliers) validate(cleaning.outliers, "features");
@@ -105,7 +106,7 @@ FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const F
   NeighbourIndices shared;
   if (cleaning.remove_outliers && n >= 2) {
     const auto k = static_cast<std::size_t>(std::max(CurvatureOptions{}.neighbours, cleaning.outliers.neighbours));
-    if (n > k) shared = find_neighbours(tree, k);
+    if (n > k) shared = find_neighbours(tree, k, progress);
     StrayPoints stray = shared.k > 0 ? find_stray_points(tree, shared, cleaning.outliers)
                                      : find_stray_points(tree, cleaning.outliers);
     drop = std::move(stray.outlier);

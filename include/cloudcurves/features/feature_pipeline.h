@@ -71,9 +71,11 @@ class FeaturePipeline {
  public:
   // `cloud` and `tree` (built over it) must outlive the pipeline and stay unchanged: when no
   // point is left out or moved, the estimates run on them. Finds the stray points, the median
-  // spacing of the rest and their noise, and denoises them where the noise asks for it. Throws
+  // spacing of the rest and their noise, and denoises them where the noise asks for it. The
+  // stray test's neighbour queries are the estimates' too (progress stage "neighbours"). Throws
   // Error for a tree over another cloud, a cloud of fewer than 2 distinct points, or bad options.
-  FeaturePipeline(const Cloud& cloud, const KdTree& tree, const FeatureCleaning& cleaning = {});
+  FeaturePipeline(const Cloud& cloud, const KdTree& tree, const FeatureCleaning& cleaning = {},
+                  const ProgressFn& progress = {});
   ~FeaturePipeline();
   FeaturePipeline(const FeaturePipeline&) = delete;
   FeaturePipeline& operator=(const FeaturePipeline&) = delete;
