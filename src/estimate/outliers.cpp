@@ -12,7 +12,6 @@
 
 #include "kernels.h"
 
-
 namespace cloudcurves {
 
 void validate(const OutlierOptions& o, const char* function) {
@@ -67,7 +66,7 @@ void measure(const std::vector<Vec3f>& points, std::size_t i, const std::uint32_
                          : static_cast<float>(std::abs((p.cast<double>() - mean).dot(fit.normal)));
 }
 
-Scan sized(std::size_t n) {
+Scan unmeasured(std::size_t n) {  // nearest -1: none found yet
   Scan out;
   out.kth.resize(n);
   out.off_plane.resize(n);
@@ -77,7 +76,7 @@ Scan sized(std::size_t n) {
 
 Scan scan(const KdTree& tree, std::size_t k) {
   const std::size_t n = tree.size();
-  Scan out = sized(n);
+  Scan out = unmeasured(n);
 #pragma omp parallel
   {
     estimate_detail::KnnQuery query(k);
@@ -94,7 +93,7 @@ Scan scan(const KdTree& tree, std::size_t k) {
 
 Scan scan(const KdTree& tree, const NeighbourIndices& table, std::size_t k) {
   const std::size_t n = tree.size();
-  Scan out = sized(n);
+  Scan out = unmeasured(n);
 #pragma omp parallel for schedule(static)
   for (std::int64_t s = 0; s < static_cast<std::int64_t>(n); ++s) {
     const auto i = static_cast<std::size_t>(s);

@@ -176,7 +176,8 @@ FeaturePipeline::FeaturePipeline(const Cloud& cloud, const KdTree& tree, const F
     kept_[w] = canonical_[work_.input_order[w]];
     work_of_rank_[work_.input_order[w]] = static_cast<std::uint32_t>(w);
   }
-  if (!denoised_ && shared.k > 0) shared_neighbours_ = neighbours_of_kept(shared, *work_tree_, kept_);
+  if (!denoised_ && shared.k > 0 && kept_.size() > shared.k)
+    shared_neighbours_ = neighbours_of_kept(shared, *work_tree_, kept_);
   estimate_spacing_ = median_spacing(*work_tree_);
   if (!(estimate_spacing_ > 0)) estimate_spacing_ = all_spacing;
   spacing_ = in_steps(estimate_spacing_, extent_);
