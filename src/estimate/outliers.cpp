@@ -10,8 +10,6 @@
 #include <cmath>
 #include <string>
 
-#include "kernels.h"
-
 namespace cloudcurves {
 
 void validate(const OutlierOptions& o, const char* function) {
@@ -66,34 +64,13 @@ void measure(const std::vector<Vec3f>& points, std::size_t i, const std::uint32_
                          : static_cast<float>(std::abs((p.cast<double>() - mean).dot(fit.normal)));
 }
 
-Scan unmeasured(std::size_t n) {  // nearest -1: none found yet
+// The measures of every point from the first k of its neighbours in `table`.
+Scan scan(const KdTree& tree, const NeighbourIndices& table, std::size_t k) {
+  const std::size_t n = tree.size();
   Scan out;
   out.kth.resize(n);
   out.off_plane.resize(n);
-  out.nearest.assign(n, -1.f);
-  return out;
-}
-
-Scan scan(const KdTree& tree, std::size_t k) {
-  const std::size_t n = tree.size();
-  Scan out = unmeasured(n);
-#pragma omp parallel
-  {
-    estimate_detail::KnnQuery query(k);
-    std::vector<std::uint32_t> others(k);
-#pragma omp for schedule(static)
-    for (std::int64_t s = 0; s < static_cast<std::int64_t>(n); ++s) {
-      const auto i = static_cast<std::size_t>(s);
-      query.row(tree, tree.cloud().points.data(), i, others.data());
-      measure(tree.cloud().points, i, others.data(), k, out);
-    }
-  }
-  return out;
-}
-
-Scan scan(const KdTree& tree, const NeighbourIndices& table, std::size_t k) {
-  const std::size_t n = tree.size();
-  Scan out = unmeasured(n);
+  out.nearest.assign(n, -1.f);  // -1: no neighbour at a positive distance
 #pragma omp parallel for schedule(static)
   for (std::int64_t s = 0; s < static_cast<std::int64_t>(n); ++s) {
     const auto i = static_cast<std::size_t>(s);
@@ -121,7 +98,7 @@ std::vector<std::uint8_t> find_outliers(const KdTree& tree, double spacing, cons
   const std::size_t n = tree.size();
   const auto k = static_cast<std::size_t>(o.neighbours);
   if (n <= k) return std::vector<std::uint8_t>(n, 0);
-  return flags(scan(tree, k), spacing, o);
+  return flags(scan(tree, find_neighbours(tree, k), k), spacing, o);
 }
 
 namespace {
@@ -154,7 +131,7 @@ StrayPoints find_stray_points(const KdTree& tree, const OutlierOptions& o) {
   validate(o, "find_stray_points");
   const auto k = static_cast<std::size_t>(o.neighbours);
   if (tree.size() <= k) return too_few(tree);
-  return from_scan(scan(tree, k), o);
+  return from_scan(scan(tree, find_neighbours(tree, k), k), o);
 }
 
 StrayPoints find_stray_points(const KdTree& tree, const NeighbourIndices& neighbours, const OutlierOptions& o) {
