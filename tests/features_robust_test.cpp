@@ -329,6 +329,38 @@ TEST(GearLines, BothEdgesOfANarrowTipLandAreFound) {
   EXPECT_GE(with.precision, without.precision) << with.precision;
 }
 
+TEST(WallLines, BothSquareEdgesOfAThinWallsEndAreFound) {
+  // A wall 5 spacings thick: its end is a flat as narrow as a gear's tip land, but between two
+  // square edges, so the profile across the line on it has vertical flanks, which a height
+  // profile over the point's plane cannot follow; fitted by orthogonal distances it is a pair of
+  // corners. Bar along z, cross-section 30 x 0.44 (the spacing is about 0.085).
+  const TriangleMesh wall = bar_mesh({{15, -0.22}, {15, 0.22}, {-15, 0.22}, {-15, -0.22}}, 15);
+  const std::vector<test::Crease> creases = test::mesh_creases(wall);
+  const Cloud cloud = sampled_mesh(wall, 60000, 9);
+  FeatureLineOptions merged;
+  merged.split_lands = false;
+  const Extraction split = extract(cloud), one = extract(cloud, merged);
+  const double step = 0.25 * split.spacing, tolerance = split.spacing;
+  // The four edges along z at the wall's two ends.
+  std::vector<test::Crease> ends;
+  for (const test::Crease& c : creases)
+    if (std::abs(c.a.z() - c.b.z()) > 20) ends.push_back(c);
+  ASSERT_EQ(ends.size(), 4u);
+  const auto truth = test::densified(test::crease_polylines(ends, static_cast<int>(FeatureType::ridge)), step);
+  const auto recall = [&](const Extraction& r) {
+    return test::ridge_recall_precision(test::densified(test::polylines(r.lines, r.origin, 0), step), truth, tolerance).recall;
+  };
+  const double with = recall(split), without = recall(one);
+  SCOPED_TRACE(::testing::Message() << "spacing " << split.spacing << ", wall " << 0.44 / split.spacing
+                                    << " spacings; recall of the end edges without the split " << without << ", with it "
+                                    << with << ", " << split.lines.report.land_splits << " splits");
+  // Measured with seed 9: recall 0.14 without the split (one line along the middle of each end,
+  // 2.7 spacings from both edges), 0.75 with it (15 lines split).
+  EXPECT_GE(split.lines.report.land_splits, 1u);
+  EXPECT_GE(with, 0.6);
+  EXPECT_GE(with, without + 0.4);
+}
+
 TEST(GearLines, LandSplitOptionsOutOfRangeAreRefusedByName) {
   const auto message = [](const LandSplitOptions& o) {
     try {

@@ -411,7 +411,9 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
     if (local && o.split_lands && !chains.empty()) {
       std::vector<std::vector<std::uint32_t>> lines;
       for (const Chain& c : chains) lines.push_back(c.points);
-      lands = split_lands(input, tree, spacing, type == FeatureType::ridge ? 1 : -1, lines, o.land_split);
+      LandSplitOptions land = o.land_split;
+      land.noise = o.noise;
+      lands = split_lands(input, tree, spacing, type == FeatureType::ridge ? 1 : -1, lines, land);
     }
     const auto is_split = [&](std::size_t ci) { return !lands[ci].left.empty(); };
     // Where each line point is drawn: on the crease between the samples (local), or on the

@@ -246,7 +246,13 @@ FeatureLines FeaturePipeline::extract(const CurvatureOptions& estimate, const Fe
     d2[r] = f.d2[w];
     reach[r] = f.kept.spacing[w];
   }
-  const FeatureInput input{m, canonical_cloud_.points.data(), k1.data(), k2.data(), d1.data(), d2.data(), reach.data()};
+  // Where the points were denoised, the land split reads them as scanned too.
+  if (denoised_ && canonical_scanned_.empty()) {
+    canonical_scanned_.resize(m);
+    for (std::size_t r = 0; r < m; ++r) canonical_scanned_[r] = cloud_.points[canonical_[r]];
+  }
+  FeatureInput input{m, canonical_cloud_.points.data(), k1.data(), k2.data(), d1.data(), d2.data(), reach.data()};
+  if (denoised_) input.scanned = canonical_scanned_.data();
   FeatureLines result = extract_feature_lines(input, *canonical_tree_, spacing_, with_noise_ring(lines), progress);
   for (FeatureLine& line : result.lines)
     for (std::uint32_t& p : line.points) p = canonical_[p];

@@ -4,6 +4,8 @@
 #include <cloudcurves/core/median.h>
 #include <cloudcurves/core/format.h>
 
+#include "corner_profile.h"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -26,6 +28,10 @@ void validate(const LandSplitOptions& o, const char* function) {
   if (!(o.max_misfit_ratio > 0 && o.max_misfit_ratio < 1)) bad("max_misfit_ratio", o.max_misfit_ratio, "(0, 1)");
   if (!(o.max_flat_turn >= 0 && o.max_flat_turn < 1)) bad("max_flat_turn", o.max_flat_turn, "[0, 1)");
   if (!(o.min_fraction > 0 && o.min_fraction <= 1)) bad("min_fraction", o.min_fraction, "(0, 1]");
+  if (!(o.max_corner_width_spacings >= 2 * o.min_offset_spacings && o.max_corner_width_spacings <= 2 * o.half_width_spacings))
+    bad("max_corner_width_spacings", o.max_corner_width_spacings, "[2 x min_offset_spacings, 2 x half_width_spacings]");
+  if (!(o.min_gain_noise2 > 0 && std::isfinite(o.min_gain_noise2))) bad("min_gain_noise2", o.min_gain_noise2, "(0, inf)");
+  if (!(o.noise >= 0 && std::isfinite(o.noise))) bad("noise", o.noise, "[0, inf)");
 }
 
 namespace {
@@ -140,8 +146,10 @@ double flat_turn_deg(const Profile& p, double l, double r) {
 
 }  // namespace
 
-LandFit fit_land(const FeatureInput& input, const KdTree& tree, double spacing, std::uint32_t i, int sign,
-                 const LandSplitOptions& o, std::vector<Neighbour>& found) {
+namespace {
+
+LandFit height_land(const FeatureInput& input, const KdTree& tree, double spacing, std::uint32_t i, int sign,
+                    const LandSplitOptions& o, std::vector<Neighbour>& found) {
   LandFit out;
   const Vec3f t = line_direction(input, i), u = across_direction(input, i);
   if (!t.allFinite() || !u.allFinite()) return out;
@@ -221,6 +229,92 @@ LandFit fit_land(const FeatureInput& input, const KdTree& tree, double spacing, 
   out.left_turn_deg = lt;
   out.right_turn_deg = rt;
   return out;
+}
+
+constexpr double kCleanNoiseSpacings = 0.25;  // below this noise (in spacings) a scan is clean
+constexpr std::size_t kMaxCornerPoints = 256;
+constexpr double kMaxLengthFactor = 2;  // the profile's length under noise: at most twice the clean one
+
+// The same land from the profile fitted by orthogonal distances (corner_profile.h), over the
+// points as scanned where they were denoised: the denoising disc spans a land a few spacings
+// wide and rounds it, the scan keeps its corners under the noise.
+LandFit corner_land(const FeatureInput& input, const KdTree& tree, double spacing, std::uint32_t i, int sign,
+                    const LandSplitOptions& o, std::vector<Neighbour>& found) {
+  LandFit out;
+  const Vec3f t = line_direction(input, i), u = across_direction(input, i);
+  if (!t.allFinite() || !u.allFinite()) return out;
+  const Vec3f normal = input.d1[i].cross(input.d2[i]);
+  if (!(normal.norm() > 0.5f)) return out;
+  // Under noise more of the line: the half-length times twice the noise in spacings, where that
+  // is over one (at most twice), so that the corners rest on more points as the noise spreads them.
+  const double noise = o.noise / spacing, w = o.half_width_spacings;
+  const double len = o.half_length_spacings * std::clamp(2 * noise, 1.0, kMaxLengthFactor);
+  const Vec3f q = input.positions[i];
+  const Vec3f* scan = input.scanned ? input.scanned : input.positions;
+  tree.radius_unordered(q, static_cast<float>((std::hypot(w, w, len) + 3 * noise) * spacing), found);
+  std::vector<Eigen::Vector2d> points;
+  points.reserve(found.size());
+  for (const Neighbour& f : found) {
+    const std::uint32_t j = f.index;
+    const Vec3f e = (scan[j] - q) / static_cast<float>(spacing);
+    if (std::abs(e.dot(t)) > len) continue;
+    const double a = e.dot(u), h = sign * e.dot(normal);
+    if (std::abs(a) > w || std::abs(h) > w) continue;
+    // The far face of a thin sheet is left out; a flank square to the point's face is not.
+    const Vec3f nj = input.d1[j].cross(input.d2[j]);
+    if (!nj.allFinite() || !(nj.dot(normal) > -0.5f * normal.norm() * nj.norm())) continue;
+    points.emplace_back(a, h);
+  }
+  // Only where the profile falls steeply somewhere (a twentieth of its points more than 45
+  // degrees below the line point): where it does not, the height profile has seen it as well
+  // (a stone tool's shallow aretes never pay for the fit).
+  const auto steep = std::count_if(points.begin(), points.end(), [](const Eigen::Vector2d& p) { return -p.y() > std::abs(p.x()); });
+  if (20 * steep < static_cast<std::ptrdiff_t>(points.size())) return out;
+  // At most kMaxCornerPoints, every k-th (the fit's cost grows with them, its precision hardly
+  // past a few hundred).
+  if (points.size() > kMaxCornerPoints) {
+    const std::size_t stride = (points.size() + kMaxCornerPoints - 1) / kMaxCornerPoints;
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < points.size(); k += stride) points[kept++] = points[k];
+    points.resize(kept);
+  }
+  const double clip = std::max(1.5, 3 * noise);
+  const features_detail::CornerFit f = features_detail::fit_corners(points, w, clip);
+  if (!f.found) return out;
+  const double g = o.min_offset_spacings;
+  // Two corners apart, the line point between them or on one (the line may run on either
+  // crease, or between), both inside the window.
+  const double width = (f.right - f.left).norm();  // along the flat, not across the line's frame
+  if (!(width >= 2 * g && width <= o.max_corner_width_spacings && f.left.x() <= g && f.right.x() >= -g &&
+        f.left.x() >= -w && f.right.x() <= w))
+    return out;
+  if (!(f.left_turn_deg >= o.min_turn_deg && f.right_turn_deg >= o.min_turn_deg)) return out;
+  // The noise the misfits are read against: the scan's, but at least the quarter spacing under
+  // which the pipeline calls a scan clean (the estimates' tilt of the profile adds that much).
+  const double floor2 = std::max(noise, kCleanNoiseSpacings) * std::max(noise, kCleanNoiseSpacings);
+  const bool explained = f.two_misfit <= o.max_misfit_ratio * f.one_misfit ||
+                         f.one_misfit - f.two_misfit >= o.min_gain_noise2 * floor2;
+  if (!explained) return out;
+  // Not a fillet: the corners fit better than a round between the same flanks, by the same test.
+  const double round = features_detail::round_misfit(points, f, w, clip);
+  const bool cornered = f.two_misfit <= o.max_misfit_ratio * round || round - f.two_misfit >= o.min_gain_noise2 * floor2;
+  if (!cornered) return out;
+  const Vec3d qd = q.cast<double>(), ud = u.cast<double>(), nd = (sign * normal.normalized()).cast<double>();
+  out.land = true;
+  out.left = qd + spacing * (f.left.x() * ud + f.left.y() * nd);
+  out.right = qd + spacing * (f.right.x() * ud + f.right.y() * nd);
+  out.left_turn_deg = f.left_turn_deg;
+  out.right_turn_deg = f.right_turn_deg;
+  return out;
+}
+
+}  // namespace
+
+LandFit fit_land(const FeatureInput& input, const KdTree& tree, double spacing, std::uint32_t i, int sign,
+                 const LandSplitOptions& o, std::vector<Neighbour>& found) {
+  const LandFit height = height_land(input, tree, spacing, i, sign, o, found);
+  if (height.land) return height;
+  return corner_land(input, tree, spacing, i, sign, o, found);
 }
 
 std::vector<LandLines> split_lands(const FeatureInput& input, const KdTree& tree, double spacing, int sign,

@@ -19,6 +19,8 @@ struct FeatureInput {
   const Vec3f* d1 = nullptr;         // unit principal directions of k1 and k2
   const Vec3f* d2 = nullptr;
   const float* reach = nullptr;      // s_p of method.md B.2: distance to the farthest kept neighbour
+  const Vec3f* scanned = nullptr;    // optional: where the points were scanned, when `positions`
+                                     // are denoised (null: the positions are the scan)
 };
 
 // Throws Error naming `function` when a pointer is null while size > 0.

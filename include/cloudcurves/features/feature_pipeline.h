@@ -128,6 +128,7 @@ class FeaturePipeline {
   std::vector<std::uint32_t> canonical_;   // canonical rank -> cloud index (see extract)
   std::vector<std::uint32_t> work_of_rank_;  // canonical rank -> working index
   Cloud canonical_cloud_;                  // the working points in canonical order, and their tree
+  std::vector<Vec3f> canonical_scanned_;   // where they were scanned, when denoised
   std::unique_ptr<KdTree> canonical_tree_;
   std::size_t dropped_ = 0;
   double spacing_ = 0;

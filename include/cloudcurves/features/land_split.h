@@ -4,7 +4,9 @@
 // between two faces) reads as one rounded crease, strongest in the middle of the flat: growing
 // draws one line there, 3-5 spacings from both true creases. The profile across the line tells
 // the two apart: a flat between two kinks of the line's own convexity fits it far better than
-// one kink does. Such a line is replaced by the two kinks' lines.
+// one kink does. Such a line is replaced by the two kinks' lines. Where the flanks fall too
+// steeply for heights over the point's plane (a wall's square-edged end), the profile is fitted
+// again by orthogonal distances (src/features/corner_profile.h), over the points as scanned.
 #include <cloudcurves/core/cloud.h>
 #include <cloudcurves/features/feature_input.h>
 #include <cloudcurves/index/kdtree.h>
@@ -24,6 +26,13 @@ struct LandSplitOptions {
   double max_flat_turn = 0.25;       // the flat's own turn against the smaller kink's at most (an
                                      // arc, a fillet, turns evenly: its middle as much as its ends)
   double min_fraction = 0.5;         // a line splits when this fraction of its points do
+  double max_corner_width_spacings = 8;  // the corner fit's pair at most this far apart: creases
+                                     // farther apart are crests of their own (the crest test
+                                     // suppresses within 6 spacings, the bands reach one slice more)
+  double min_gain_noise2 = 13.8;     // or the pair's misfit below one corner's (and a round's) by at
+                                     // least this x noise^2, the noise at least a quarter spacing
+                                     // (chi-square, 2 more unknowns, p = 0.001)
+  double noise = 0;                  // the scan's noise, cloud units (0: clean); set by the caller
 };
 
 // Throws Error naming `function` for options out of range.
@@ -37,7 +46,9 @@ struct LandFit {
 };
 
 // The fit at point `i` of `input` (its line direction, across direction and normal from the
-// principal directions); `sign` +1 for a ridge (the kinks convex), -1 for a valley.
+// principal directions); `sign` +1 for a ridge (the kinks convex), -1 for a valley. The height
+// profile first; where it finds no flat and the profile falls steeply, the corner fit, over
+// `input.scanned` where given, with `o.noise`.
 LandFit fit_land(const FeatureInput& input, const KdTree& tree, double spacing, std::uint32_t i, int sign,
                  const LandSplitOptions& o, std::vector<Neighbour>& scratch);
 
