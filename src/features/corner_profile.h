@@ -23,10 +23,12 @@ struct CornerFit {
   int points = 0;
 };
 
-// The best pair of corners with left.x() < 0 < right.x() inside [-half_width, half_width], and the
-// best single corner, each from a few starts refined by alternating assignment (every point to
-// its nearest piece) and straight-line fits; distances beyond `clip` count as `clip` and move
-// nothing (another face in the window). `found` is false when a piece is left without points.
+// The best pair of corners (left.x() < right.x(), started either side of the line point or with
+// one on it, at most half_width apart) and the best single corner, each from a few starts
+// refined by alternating assignment (every point to its nearest piece) and straight-line fits;
+// distances beyond `clip` count as `clip` and move nothing (another face in the window). `found`
+// is false for fewer than 16 points, or when no start keeps points on every piece of both models
+// (a clean single crease has no pair).
 CornerFit fit_corners(const std::vector<Eigen::Vector2d>& points, double half_width, double clip);
 
 // The misfit (clipped likewise) of a round instead of `pair`'s corners: the circular arc tangent
