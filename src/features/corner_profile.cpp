@@ -245,7 +245,6 @@ double upper_median_h(const std::vector<Vec2>& points, double half_band) {
 
 CornerFit fit_corners(const std::vector<Eigen::Vector2d>& points, double half_width, double clip) {
   CornerFit out;
-  out.points = static_cast<int>(points.size());
   if (points.size() < 16 || !(half_width > 2) || !(clip > 0)) return out;
   const double clip2 = clip * clip, top = upper_median_h(points, 1.5);
   const Vec2 down(0, -1);

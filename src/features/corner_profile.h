@@ -20,7 +20,6 @@ struct CornerFit {
   double one_misfit = 0;     // sums of squared distances (clipped) of the best single corner ...
   double two_misfit = 0;     // ... and of the best pair
   Eigen::Vector2d left_flank = Eigen::Vector2d::Zero(), right_flank = Eigen::Vector2d::Zero();  // unit, away from the flat
-  int points = 0;
 };
 
 // The best pair of corners (left.x() < right.x(), started either side of the line point or with
