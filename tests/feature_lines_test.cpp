@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <optional>
 #include <functional>
 
@@ -163,6 +164,36 @@ TEST(LineGrowing, FollowsARidgeAlongTheAxisOnly) {
   EXPECT_THROW(grow_lines(in, points, "x", o), Error);
 }
 
+namespace {
+
+// A graph of paths: each list of point indices, in order, is a path.
+FeatureGraph graph_of(const std::vector<std::vector<std::uint32_t>>& paths) {
+  FeatureGraph g;
+  for (const auto& p : paths)
+    for (std::size_t k = 1; k < p.size(); ++k) g.edges.push_back({p[k - 1], p[k]});
+  normalise(g);
+  return g;
+}
+
+PruneOptions pruning(double min_line, double min_branch, double strong = 0, double min_strong_line = 0,
+                     double copy_distance = 0) {
+  PruneOptions o;
+  o.min_line = min_line;
+  o.min_branch = min_branch;
+  o.strong = strong;
+  o.min_strong_line = min_strong_line;
+  o.copy_distance = copy_distance;
+  return o;
+}
+
+double total_length(const FeatureGraph& g, const std::vector<Vec3f>& pos) {
+  double s = 0;
+  for (const auto& e : g.edges) s += (pos[e[0]] - pos[e[1]]).norm();
+  return s;
+}
+
+}  // namespace
+
 TEST(FeatureGraph, BranchesPruneAndThin) {
   std::vector<Vec3f> pos;
   for (int i = 0; i < 20; ++i) pos.emplace_back(static_cast<float>(i), 0.f, 0.f);  // 0..19 on a line
@@ -182,15 +213,15 @@ TEST(FeatureGraph, BranchesPruneAndThin) {
   for (const auto& x : b) total += x.points.size() - 1;
   EXPECT_EQ(total, 21u);
   // The spur (length 2) goes, and the line through 10 is one branch again.
-  prune(g, pos, 0, 3);
+  prune(g, pos, pruning(0, 3));
   EXPECT_EQ(g.edges.size(), 19u);
   ASSERT_EQ(branches(g).size(), 1u);
   EXPECT_EQ(branches(g)[0].points.size(), 20u);
   // Too short a line goes entirely.
   FeatureGraph copy = g;
-  prune(copy, pos, 25, 0);
+  prune(copy, pos, pruning(25, 0));
   EXPECT_TRUE(copy.edges.empty());
-  prune(g, pos, 19, 0);
+  prune(g, pos, pruning(19, 0));
   EXPECT_EQ(g.edges.size(), 19u);
 
   // A ladder: two parallel paths 0.05 apart merge into one path; a long loop stays closed.
@@ -222,6 +253,71 @@ TEST(FeatureGraph, BranchesPruneAndThin) {
   ASSERT_EQ(lb.size(), 1u);
   EXPECT_TRUE(lb[0].closed);
   EXPECT_EQ(lb[0].points.size(), 41u);
+}
+
+TEST(FeatureGraph, PruningTakesSideBranchesOffALineButNeverTheLineItself) {
+  // A T: a crease A along x (0..20) and a crease B up from A's point 14 (20 long); A runs on
+  // for 2 past a fork at 18 into two short prongs (3 and 2 long), the noise at a line's end.
+  std::vector<Vec3f> pos;
+  for (int i = 0; i <= 18; ++i) pos.emplace_back(static_cast<float>(i), 0.f, 0.f);  // 0..18
+  std::vector<std::uint32_t> a(19), b{14}, prong3{18}, prong2{18};
+  std::iota(a.begin(), a.end(), 0u);
+  for (int k = 1; k <= 20; ++k) {
+    b.push_back(static_cast<std::uint32_t>(pos.size()));
+    pos.emplace_back(14.f, static_cast<float>(k), 0.f);
+  }
+  for (int k = 1; k <= 3; ++k) {
+    prong3.push_back(static_cast<std::uint32_t>(pos.size()));
+    pos.emplace_back(18.f + 0.8f * k, 0.6f * k, 0.f);  // 1 per step
+  }
+  for (int k = 1; k <= 2; ++k) {
+    prong2.push_back(static_cast<std::uint32_t>(pos.size()));
+    pos.emplace_back(18.f + 0.8f * k, -0.6f * k, 0.f);
+  }
+  // With branches under 5 pruned: the shorter prong goes, the longer stays as A's continuation,
+  // and A keeps its 14..18 (removing both prongs left 14..18 a spur of 4, and the next round
+  // took it, so that A ended at the T).
+  FeatureGraph g = graph_of({a, b, prong3, prong2});
+  prune(g, pos, pruning(0, 5));
+  EXPECT_NEAR(total_length(g, pos), 18 + 20 + 3, 1e-4);
+  EXPECT_EQ(branches(g).size(), 3u);  // 0..14, 14..up, 14..18..prong
+  // A side spur of 3 off the middle of a line goes; the line through it is whole.
+  std::vector<Vec3f> line;
+  for (int i = 0; i <= 20; ++i) line.emplace_back(static_cast<float>(i), 0.f, 0.f);
+  std::vector<std::uint32_t> main(21), side{10};
+  std::iota(main.begin(), main.end(), 0u);
+  for (int k = 1; k <= 3; ++k) {
+    side.push_back(static_cast<std::uint32_t>(line.size()));
+    line.emplace_back(10.f, static_cast<float>(k), 0.f);
+  }
+  FeatureGraph s = graph_of({main, side});
+  prune(s, line, pruning(0, 5));
+  EXPECT_NEAR(total_length(s, line), 20, 1e-4);
+  // ... but not when it is strong: at least 2 x sigma on average and at least 2 long (a short
+  // crease of its own meeting the line).
+  std::vector<float> strength(line.size(), 1.f);
+  for (std::size_t k = 1; k < side.size(); ++k) strength[side[k]] = 3.f;  // mean (1 + 3 x 3) / 4 = 2.5
+  FeatureGraph strong = graph_of({main, side});
+  prune(strong, line, pruning(0, 5, 2, 2), &strength);
+  EXPECT_NEAR(total_length(strong, line), 23, 1e-4);
+  FeatureGraph too_short = graph_of({main, side});
+  prune(too_short, line, pruning(0, 5, 2, 3.5), &strength);  // strong, but shorter than 3.5
+  EXPECT_NEAR(total_length(too_short, line), 20, 1e-4);
+  // A strong spur that turns back beside the line, 0.3 off it, is a copy within 0.5 and goes;
+  // within 0.2 it is a crease of its own.
+  std::vector<std::uint32_t> beside{10};
+  for (int k = 1; k <= 3; ++k) {
+    beside.push_back(static_cast<std::uint32_t>(line.size()));
+    line.emplace_back(10.f - static_cast<float>(k), 0.3f, 0.f);
+    strength.push_back(3.f);
+  }
+  const double beside_length = std::hypot(1, 0.3) + 2;
+  FeatureGraph copy_of = graph_of({main, beside});
+  prune(copy_of, line, pruning(0, 5, 2, 2, 0.5), &strength);
+  EXPECT_NEAR(total_length(copy_of, line), 20, 1e-4);
+  FeatureGraph own = graph_of({main, beside});
+  prune(own, line, pruning(0, 5, 2, 2, 0.2), &strength);
+  EXPECT_NEAR(total_length(own, line), 20 + beside_length, 1e-4);
 }
 
 TEST(FeatureLines, OneSmoothRidgeOnAPlaneAndNothingElse) {

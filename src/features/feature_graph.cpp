@@ -255,17 +255,67 @@ void merge_close_junctions(FeatureGraph& graph, const std::vector<Vec3f>& positi
   }
 }
 
-void prune(FeatureGraph& graph, const std::vector<Vec3f>& positions, double min_line, double min_branch,
-           const std::vector<float>* strength, double strong, double min_strong_line) {
-  // Short branches hanging off junctions, until none is left.
-  for (int round = 0; round < 64 && min_branch > 0; ++round) {
+namespace {
+
+double point_segment_distance(const Vec3f& p, const Vec3f& a, const Vec3f& b) {
+  const Vec3f ab = b - a;
+  const float len2 = ab.squaredNorm();
+  const float t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.f, 1.f) : 0.f;
+  return (p - (a + t * ab)).norm();
+}
+
+}  // namespace
+
+void prune(FeatureGraph& graph, const std::vector<Vec3f>& positions, const PruneOptions& o,
+           const std::vector<float>* strength) {
+  const auto strong_enough = [&](const std::vector<std::uint32_t>& points, double length) {
+    if (!strength || !(o.strong > 0) || length < o.min_strong_line || points.empty()) return false;
+    double sum = 0;
+    for (std::uint32_t p : points) sum += std::abs((*strength)[p]);
+    return sum >= o.strong * static_cast<double>(points.size());
+  };
+  // Short branches hanging off junctions, until none is left; dropping both a line's end and the
+  // spur beside it would leave a new free end, and the next round would eat the line spur by spur
+  // (a noisy crease with short side branches went whole that way), so a junction keeps two.
+  for (int round = 0; round < 64 && o.min_branch > 0; ++round) {
     const std::vector<GraphBranch> all = branches(graph);
-    std::vector<GraphEdge> drop;
-    for (const auto& b : all) {
+    std::unordered_map<std::uint32_t, int> degree;
+    for (const auto& e : graph.edges) {
+      ++degree[e[0]];
+      ++degree[e[1]];
+    }
+    // A strong spur is a copy where its free end lies within copy_distance of another branch at
+    // its junction.
+    const auto copy = [&](const GraphBranch& spur, std::uint32_t junction) {
+      const Vec3f tip = positions[spur.points.front() == junction ? spur.points.back() : spur.points.front()];
+      for (const GraphBranch& other : all) {
+        if (&other == &spur || (other.points.front() != junction && other.points.back() != junction)) continue;
+        for (std::size_t k = 1; k < other.points.size(); ++k)
+          if (point_segment_distance(tip, positions[other.points[k - 1]], positions[other.points[k]]) < o.copy_distance)
+            return true;
+      }
+      return false;
+    };
+    // The short weak spurs at each junction, and how many other branches it has.
+    std::unordered_map<std::uint32_t, std::vector<std::pair<double, std::size_t>>> spurs;
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      const GraphBranch& b = all[i];
       const bool spur = (b.end_degree[0] == 1 && b.end_degree[1] >= 3) || (b.end_degree[1] == 1 && b.end_degree[0] >= 3);
-      if (spur && b.length(positions) < min_branch)
+      if (!spur) continue;
+      const double l = b.length(positions);
+      const std::uint32_t junction = b.end_degree[0] == 1 ? b.points.back() : b.points.front();
+      if (l < o.min_branch && !(strong_enough(b.points, l) && !copy(b, junction))) spurs[junction].emplace_back(-l, i);
+    }
+    std::vector<GraphEdge> drop;
+    for (auto& [junction, short_spurs] : spurs) {
+      std::sort(short_spurs.begin(), short_spurs.end());  // longest first; ties by index
+      const int others = degree[junction] - static_cast<int>(short_spurs.size());
+      const std::size_t keep = static_cast<std::size_t>(std::max(0, 2 - others));
+      for (std::size_t s = keep; s < short_spurs.size(); ++s) {
+        const GraphBranch& b = all[short_spurs[s].second];
         for (std::size_t k = 1; k < b.points.size(); ++k)
           drop.push_back({std::min(b.points[k - 1], b.points[k]), std::max(b.points[k - 1], b.points[k])});
+      }
     }
     if (drop.empty()) break;
     std::sort(drop.begin(), drop.end());
@@ -274,7 +324,7 @@ void prune(FeatureGraph& graph, const std::vector<Vec3f>& positions, double min_
       if (!std::binary_search(drop.begin(), drop.end(), e)) kept.edges.push_back(e);
     graph = std::move(kept);
   }
-  if (!(min_line > 0) || graph.edges.empty()) return;
+  if (!(o.min_line > 0) || graph.edges.empty()) return;
   // Connected components by union-find over the edges; drop the short ones.
   const std::size_t n = vertex_bound(graph);
   std::vector<std::uint32_t> parent(n);
@@ -298,8 +348,8 @@ void prune(FeatureGraph& graph, const std::vector<Vec3f>& positions, double min_
   }
   auto kept_component = [&](std::uint32_t root) {
     const double l = length[root];
-    if (l >= min_line) return true;
-    return strength && strong > 0 && l >= min_strong_line && sum[root] >= strong * count[root];
+    if (l >= o.min_line) return true;
+    return strength && o.strong > 0 && l >= o.min_strong_line && sum[root] >= o.strong * count[root];
   };
   FeatureGraph kept;
   for (const auto& e : graph.edges)

@@ -351,14 +351,19 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
     graph = thin(graph, positions, strength, direction, o.thin_radius_slices * rep.slice, 0.5 * rep.slice,
                  o.min_cycle_slices * rep.slice);
     merge_close_junctions(graph, positions, strength, o.junction_merge_slices * rep.slice);
-    const double strong = o.strong_factor * rep.sigma, min_strong = o.min_strong_spacings * spacing;
-    prune(graph, positions, min_line, min_branch, &strength, strong, min_strong);
+    PruneOptions pruning;
+    pruning.min_line = min_line;
+    pruning.min_branch = min_branch;
+    pruning.strong = o.strong_factor * rep.sigma;
+    pruning.min_strong_line = o.min_strong_spacings * spacing;
+    pruning.copy_distance = spacing;  // as for whole lines drawn twice (duplicate_spacings' default)
+    prune(graph, positions, pruning, &strength);
     // Spurs off the crease go before closing, so that closing extends the line from the crease.
     if (local && o.place_on_crease && o.trim_off_crease) {
       const std::size_t trimmed =
           features_detail::trim_off_crease_ends(graph, input, tree, spacing, signed_strength, points, rep.sigma, crest);
       rep.trimmed_points += trimmed;
-      if (trimmed > 0) prune(graph, positions, min_line, min_branch, &strength, strong, min_strong);
+      if (trimmed > 0) prune(graph, positions, pruning, &strength);
     }
     rep.seconds_cleaning += seconds_since(t0);
 
@@ -378,7 +383,7 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
       rep.open_ends += closed.open;
     }
     merge_close_junctions(graph, positions, strength, o.junction_merge_slices * rep.slice);
-    prune(graph, positions, min_line, min_branch, &strength, strong, min_strong);
+    prune(graph, positions, pruning, &strength);
     rep.seconds_modification += seconds_since(t0);
 
     t0 = std::chrono::steady_clock::now();
