@@ -284,12 +284,21 @@ void prune(FeatureGraph& graph, const std::vector<Vec3f>& positions, const Prune
       ++degree[e[0]];
       ++degree[e[1]];
     }
+    // The branches at each junction, by index.
+    std::unordered_map<std::uint32_t, std::vector<std::size_t>> at;
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      const GraphBranch& b = all[i];
+      if (b.end_degree[0] >= 3) at[b.points.front()].push_back(i);
+      if (b.end_degree[1] >= 3 && b.points.back() != b.points.front()) at[b.points.back()].push_back(i);
+    }
     // A strong spur is a copy where its free end lies within copy_distance of another branch at
     // its junction.
-    const auto copy = [&](const GraphBranch& spur, std::uint32_t junction) {
-      const Vec3f tip = positions[spur.points.front() == junction ? spur.points.back() : spur.points.front()];
-      for (const GraphBranch& other : all) {
-        if (&other == &spur || (other.points.front() != junction && other.points.back() != junction)) continue;
+    const auto copy = [&](std::size_t spur, std::uint32_t junction) {
+      const GraphBranch& s = all[spur];
+      const Vec3f tip = positions[s.points.front() == junction ? s.points.back() : s.points.front()];
+      for (std::size_t i : at[junction]) {
+        if (i == spur) continue;
+        const GraphBranch& other = all[i];
         for (std::size_t k = 1; k < other.points.size(); ++k)
           if (point_segment_distance(tip, positions[other.points[k - 1]], positions[other.points[k]]) < o.copy_distance)
             return true;
@@ -304,7 +313,7 @@ void prune(FeatureGraph& graph, const std::vector<Vec3f>& positions, const Prune
       if (!spur) continue;
       const double l = b.length(positions);
       const std::uint32_t junction = b.end_degree[0] == 1 ? b.points.back() : b.points.front();
-      if (l < o.min_branch && !(strong_enough(b.points, l) && !copy(b, junction))) spurs[junction].emplace_back(-l, i);
+      if (l < o.min_branch && !(strong_enough(b.points, l) && !copy(i, junction))) spurs[junction].emplace_back(-l, i);
     }
     std::vector<GraphEdge> drop;
     for (auto& [junction, short_spurs] : spurs) {
