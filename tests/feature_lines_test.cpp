@@ -175,14 +175,12 @@ FeatureGraph graph_of(const std::vector<std::vector<std::uint32_t>>& paths) {
   return g;
 }
 
-PruneOptions pruning(double min_line, double min_branch, double strong = 0, double min_strong_line = 0,
-                     double copy_distance = 0) {
+PruneOptions pruning(double min_line, double min_branch, double strong = 0, double min_strong_line = 0) {
   PruneOptions o;
   o.min_line = min_line;
   o.min_branch = min_branch;
   o.strong = strong;
   o.min_strong_line = min_strong_line;
-  o.copy_distance = copy_distance;
   return o;
 }
 
@@ -293,31 +291,20 @@ TEST(FeatureGraph, PruningTakesSideBranchesOffALineButNeverTheLineItself) {
   FeatureGraph s = graph_of({main, side});
   prune(s, line, pruning(0, 5));
   EXPECT_NEAR(total_length(s, line), 20, 1e-4);
-  // ... but not when it is strong: at least 2 x sigma on average and at least 2 long (a short
-  // crease of its own meeting the line).
+  // Strength does not keep a spur: a short branch joined to a line is no isolated crease (the
+  // spurs kept for their strength doubled the lines of the CAD parts and drew ticks off a
+  // stone tool's ridges).
   std::vector<float> strength(line.size(), 1.f);
-  for (std::size_t k = 1; k < side.size(); ++k) strength[side[k]] = 3.f;  // mean (1 + 3 x 3) / 4 = 2.5
+  for (std::size_t k = 1; k < side.size(); ++k) strength[side[k]] = 3.f;
   FeatureGraph strong = graph_of({main, side});
   prune(strong, line, pruning(0, 5, 2, 2), &strength);
-  EXPECT_NEAR(total_length(strong, line), 23, 1e-4);
-  FeatureGraph too_short = graph_of({main, side});
-  prune(too_short, line, pruning(0, 5, 2, 3.5), &strength);  // strong, but shorter than 3.5
-  EXPECT_NEAR(total_length(too_short, line), 20, 1e-4);
-  // A strong spur that turns back beside the line, 0.3 off it, is a copy within 0.5 and goes;
-  // within 0.2 it is a crease of its own.
-  std::vector<std::uint32_t> beside{10};
-  for (int k = 1; k <= 3; ++k) {
-    beside.push_back(static_cast<std::uint32_t>(line.size()));
-    line.emplace_back(10.f - static_cast<float>(k), 0.3f, 0.f);
-    strength.push_back(3.f);
-  }
-  const double beside_length = std::hypot(1, 0.3) + 2;
-  FeatureGraph copy_of = graph_of({main, beside});
-  prune(copy_of, line, pruning(0, 5, 2, 2, 0.5), &strength);
-  EXPECT_NEAR(total_length(copy_of, line), 20, 1e-4);
-  FeatureGraph own = graph_of({main, beside});
-  prune(own, line, pruning(0, 5, 2, 2, 0.2), &strength);
-  EXPECT_NEAR(total_length(own, line), 20 + beside_length, 1e-4);
+  EXPECT_NEAR(total_length(strong, line), 20, 1e-4);
+  // ... where a short line of its own stays when strong (mean 2.7 over its edges' ends, 3 long).
+  FeatureGraph alone = graph_of({side});
+  prune(alone, line, pruning(5, 5, 2, 2), &strength);
+  EXPECT_NEAR(total_length(alone, line), 3, 1e-4);
+  prune(alone, line, pruning(5, 5, 2, 3.5), &strength);  // shorter than 3.5
+  EXPECT_TRUE(alone.edges.empty());
 }
 
 TEST(FeatureLines, OneSmoothRidgeOnAPlaneAndNothingElse) {

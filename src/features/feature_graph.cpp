@@ -255,28 +255,12 @@ void merge_close_junctions(FeatureGraph& graph, const std::vector<Vec3f>& positi
   }
 }
 
-namespace {
-
-double point_segment_distance(const Vec3f& p, const Vec3f& a, const Vec3f& b) {
-  const Vec3f ab = b - a;
-  const float len2 = ab.squaredNorm();
-  const float t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.f, 1.f) : 0.f;
-  return (p - (a + t * ab)).norm();
-}
-
-}  // namespace
-
 void prune(FeatureGraph& graph, const std::vector<Vec3f>& positions, const PruneOptions& o,
            const std::vector<float>* strength) {
-  const auto strong_enough = [&](const std::vector<std::uint32_t>& points, double length) {
-    if (!strength || !(o.strong > 0) || length < o.min_strong_line || points.empty()) return false;
-    double sum = 0;
-    for (std::uint32_t p : points) sum += std::abs((*strength)[p]);
-    return sum >= o.strong * static_cast<double>(points.size());
-  };
-  // Short branches hanging off junctions, until none is left; dropping both a line's end and the
-  // spur beside it would leave a new free end, and the next round would eat the line spur by spur
-  // (a noisy crease with short side branches went whole that way), so a junction keeps two.
+  // Short branches hanging off junctions, until none is left. Dropping both a line's own short
+  // end and the spur beside it would leave a new free end, and the next round would eat the line
+  // spur by spur (a noisy crease with short side branches went whole that way), so a junction
+  // keeps two branches: where all but one are short, the longest of those stays.
   for (int round = 0; round < 64 && o.min_branch > 0; ++round) {
     const std::vector<GraphBranch> all = branches(graph);
     std::unordered_map<std::uint32_t, int> degree;
@@ -284,36 +268,13 @@ void prune(FeatureGraph& graph, const std::vector<Vec3f>& positions, const Prune
       ++degree[e[0]];
       ++degree[e[1]];
     }
-    // The branches at each junction, by index.
-    std::unordered_map<std::uint32_t, std::vector<std::size_t>> at;
-    for (std::size_t i = 0; i < all.size(); ++i) {
-      const GraphBranch& b = all[i];
-      if (b.end_degree[0] >= 3) at[b.points.front()].push_back(i);
-      if (b.end_degree[1] >= 3 && b.points.back() != b.points.front()) at[b.points.back()].push_back(i);
-    }
-    // A strong spur is a copy where its free end lies within copy_distance of another branch at
-    // its junction.
-    const auto copy = [&](std::size_t spur, std::uint32_t junction) {
-      const GraphBranch& s = all[spur];
-      const Vec3f tip = positions[s.points.front() == junction ? s.points.back() : s.points.front()];
-      for (std::size_t i : at[junction]) {
-        if (i == spur) continue;
-        const GraphBranch& other = all[i];
-        for (std::size_t k = 1; k < other.points.size(); ++k)
-          if (point_segment_distance(tip, positions[other.points[k - 1]], positions[other.points[k]]) < o.copy_distance)
-            return true;
-      }
-      return false;
-    };
-    // The short weak spurs at each junction, and how many other branches it has.
-    std::unordered_map<std::uint32_t, std::vector<std::pair<double, std::size_t>>> spurs;
+    std::unordered_map<std::uint32_t, std::vector<std::pair<double, std::size_t>>> spurs;  // short, by junction
     for (std::size_t i = 0; i < all.size(); ++i) {
       const GraphBranch& b = all[i];
       const bool spur = (b.end_degree[0] == 1 && b.end_degree[1] >= 3) || (b.end_degree[1] == 1 && b.end_degree[0] >= 3);
       if (!spur) continue;
       const double l = b.length(positions);
-      const std::uint32_t junction = b.end_degree[0] == 1 ? b.points.back() : b.points.front();
-      if (l < o.min_branch && !(strong_enough(b.points, l) && !copy(i, junction))) spurs[junction].emplace_back(-l, i);
+      if (l < o.min_branch) spurs[b.end_degree[0] == 1 ? b.points.back() : b.points.front()].emplace_back(-l, i);
     }
     std::vector<GraphEdge> drop;
     for (auto& [junction, short_spurs] : spurs) {

@@ -356,7 +356,6 @@ FeatureLines extract_feature_lines(const FeatureInput& input, const KdTree& tree
     pruning.min_branch = min_branch;
     pruning.strong = o.strong_factor * rep.sigma;
     pruning.min_strong_line = o.min_strong_spacings * spacing;
-    pruning.copy_distance = spacing;  // as for whole lines drawn twice (duplicate_spacings' default)
     prune(graph, positions, pruning, &strength);
     // Spurs off the crease go before closing, so that closing extends the line from the crease.
     if (local && o.place_on_crease && o.trim_off_crease) {

@@ -55,20 +55,19 @@ void merge_close_junctions(FeatureGraph& graph, const std::vector<Vec3f>& positi
 
 // What prune() removes (lengths in cloud units).
 struct PruneOptions {
-  double min_line = 0;         // connected components shorter than this (total edge length) go
+  double min_line = 0;         // connected components shorter than this (total edge length) go,
   double min_branch = 0;       // and branches from a free end to a junction shorter than this
-  double strong = 0;           // unless their mean |strength| is at least this (0: never) ...
-  double min_strong_line = 0;  // ... and they are at least this long: a real short crease (a
-                               // small facet, a notch) is strong, the debris pruning is for weak
-  double copy_distance = 0;    // a strong branch whose free end is within this of another branch
-                               // at its junction runs beside it, in its band: a copy, not a crease
+  double strong = 0;           // a shorter component stays when its mean |strength| is at least
+  double min_strong_line = 0;  // this and it is at least this long (0: never): a real short
+                               // crease (a small facet, a notch) is strong and isolated, the
+                               // debris pruning is for is weak
 };
 
 // Removes, repeatedly, branches from a free end to a junction shorter than `min_branch`, then
 // connected components shorter than `min_line` (method.md B.6, last step). A junction keeps two
 // branches: where all but one of its branches are short, the longest of those stays as the
 // line's continuation, so that pruning takes side branches off a line and never eats the line.
-// `strength` (per vertex, optional) keeps strong short branches and components.
+// `strength` (per vertex, optional) keeps strong short components.
 void prune(FeatureGraph& graph, const std::vector<Vec3f>& positions, const PruneOptions& o,
            const std::vector<float>* strength = nullptr);
 
