@@ -254,8 +254,8 @@ TEST(FeatureGraph, BranchesPruneAndThin) {
 }
 
 TEST(FeatureGraph, PruningTakesSideBranchesOffALineButNeverTheLineItself) {
-  // A T: a crease A along x (0..20) and a crease B up from A's point 14 (20 long); A runs on
-  // for 2 past a fork at 18 into two short prongs (3 and 2 long), the noise at a line's end.
+  // A T: a crease A along x (0..18) and a crease B up from A's point 14 (20 long); 4 past the
+  // T, A's end forks into two short prongs (3 and 2 long), as noise leaves a line's end.
   std::vector<Vec3f> pos;
   for (int i = 0; i <= 18; ++i) pos.emplace_back(static_cast<float>(i), 0.f, 0.f);  // 0..18
   std::vector<std::uint32_t> a(19), b{14}, prong3{18}, prong2{18};
