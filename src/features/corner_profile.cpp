@@ -1,5 +1,7 @@
 #include "corner_profile.h"
 
+#include <cloudcurves/core/median.h>
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -231,14 +233,12 @@ double round_misfit(const std::vector<Eigen::Vector2d>& points, const CornerFit&
 
 namespace {
 
-double upper_median_h(const std::vector<Vec2>& points, double half_band) {
+// The median height of the points within half_band of the line point (0 for none).
+double median_height_near(const std::vector<Vec2>& points, double half_band) {
   std::vector<double> h;
   for (const Vec2& p : points)
     if (std::abs(p.x()) <= half_band) h.push_back(p.y());
-  if (h.empty()) return 0;
-  const auto mid = h.begin() + static_cast<std::ptrdiff_t>(h.size() / 2);
-  std::nth_element(h.begin(), mid, h.end());
-  return *mid;
+  return h.empty() ? 0 : upper_median(h);
 }
 
 }  // namespace
@@ -246,7 +246,7 @@ double upper_median_h(const std::vector<Vec2>& points, double half_band) {
 CornerFit fit_corners(const std::vector<Eigen::Vector2d>& points, double half_width, double clip) {
   CornerFit out;
   if (points.size() < 16 || !(half_width > 2) || !(clip > 0)) return out;
-  const double clip2 = clip * clip, top = upper_median_h(points, 1.5);
+  const double clip2 = clip * clip, top = median_height_near(points, 1.5);
   const Vec2 down(0, -1);
   // Starts: corners on a coarse grid either side (or one at the line point), at most the
   // half-width apart, the flat through the line point or at the median height beside it, the
